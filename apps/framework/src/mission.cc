@@ -1,0 +1,142 @@
+#include "glocal/app/mission.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include "glocal/app/component.h"
+#include "glocal/common/yaml_config.h"
+
+#ifndef GLOCAL_SOURCE_DIR
+#error "GLOCAL_SOURCE_DIR must be defined by the build"
+#endif
+
+namespace glocal::app {
+
+void MissionConfig::Validate(ConfigErrors& e) const {
+  e.Check(!name.empty(), "name", name, "must not be empty");
+  e.Check(!processes.empty(), "processes", processes, "must list at least one process");
+  std::set<std::string> seen;
+  for (size_t i = 0; i < processes.size(); ++i) {
+    if (!seen.insert(processes[i].component).second) {
+      e.Add("processes[" + std::to_string(i) + "].component",
+            ConfigErrors::Describe(processes[i].component) + ": runs twice (one process per component)");
+    }
+  }
+  if (!clock.owner.empty() && !seen.contains(clock.owner)) {
+    e.Add("clock.owner", ConfigErrors::Describe(clock.owner) + ": no process runs this component");
+  }
+}
+
+const std::string& MissionConfig::ClockOwner() const {
+  return clock.owner.empty() ? processes.front().component : clock.owner;
+}
+
+std::vector<std::string> MissionConfig::Components() const {
+  std::vector<std::string> out;
+  for (const auto& p : processes) out.push_back(p.component);
+  return out;
+}
+
+uint64_t MissionConfig::Steps() const {
+  return static_cast<uint64_t>(std::llround(clock.duration_s / clock.step_period_s));
+}
+
+YAML::Node Mission::Effective() const {
+  YAML::Node root = ConfigToYaml(config);
+  root["components"] = YAML::Clone(components);
+  return root;
+}
+
+YAML::Node Mission::Section(const std::string& component) const {
+  return YAML::Clone(components[component]);
+}
+
+std::filesystem::path ConfigDir() {
+  if (const char* dir = std::getenv("GLOCAL_CONFIG_DIR"); dir != nullptr && *dir != '\0') return dir;
+  return std::filesystem::path(GLOCAL_SOURCE_DIR) / "config";
+}
+
+namespace {
+
+std::string KnownComponents() {
+  std::string out;
+  for (const auto& spec : Components()) out += (out.empty() ? "" : ", ") + spec.name;
+  return out;
+}
+
+std::string KnownDriftLevels() {
+  std::string out = "none";
+  const auto dir = ConfigDir() / "drift";
+  if (std::filesystem::is_directory(dir)) {
+    std::set<std::string> levels;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      if (entry.path().extension() == ".yaml") levels.insert(entry.path().stem().string());
+    }
+    for (const auto& l : levels) out += ", " + l;
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOverrides& overrides,
+                            const std::string& only) {
+  Result<YAML::Node> loaded = LoadYamlFile(file);
+  if (!loaded.ok()) return Error{loaded.reason()};
+  YAML::Node root = *loaded;
+  if (!root.IsMap()) return Error{"mission " + file.string() + ": expected a map at the top level"};
+
+  ConfigErrors errors;
+  if (overrides.seed) root["seed"] = *overrides.seed;
+  if (overrides.drift) root["drift"] = *overrides.drift;
+  for (const auto& assignment : overrides.set) {
+    if (Status s = ApplyOverride(root, assignment); !s.ok()) errors.Add("--set " + assignment, s.reason());
+  }
+
+  // `components` holds each component's own section; the mission struct does not know them.
+  YAML::Node sections = root["components"] ? YAML::Clone(root["components"]) : YAML::Node();
+  root.remove("components");
+
+  Mission mission;
+  mission.source = file;
+  errors.Merge(LoadConfigInto(root, mission.config));
+
+  if (sections && !sections.IsNull() && !sections.IsMap()) {
+    errors.Add("components", "expected a map of component name -> config");
+    sections = YAML::Node();
+  }
+  std::set<std::string> running;
+  for (size_t i = 0; i < mission.config.processes.size(); ++i) {
+    const std::string& name = mission.config.processes[i].component;
+    if (name.empty()) continue;
+    running.insert(name);
+    const ComponentSpec* spec = FindComponent(name);
+    if (spec == nullptr) {
+      errors.Add("processes[" + std::to_string(i) + "].component",
+                 "'" + name + "': unknown component (known: " + KnownComponents() + ")");
+      continue;
+    }
+    if (!only.empty() && name != only) continue;
+    YAML::Node effective;
+    const YAML::Node section = sections && sections.IsMap() ? sections[name] : YAML::Node();
+    errors.Merge(spec->load(section, "components." + name, effective));
+    mission.components[name] = effective;
+  }
+  if (sections && sections.IsMap()) {
+    for (const auto& entry : sections) {
+      const std::string name = entry.first.as<std::string>();
+      if (!running.contains(name)) {
+        errors.Add("components." + name, "no process runs component '" + name + "'");
+      }
+    }
+  }
+  const std::string& drift = mission.config.drift;
+  if (drift != "none" && !std::filesystem::exists(ConfigDir() / "drift" / (drift + ".yaml"))) {
+    errors.Add("drift", "'" + drift + "': unknown drift level (known: " + KnownDriftLevels() + ")");
+  }
+  if (!errors.ok()) return Error{FormatConfigErrors("invalid mission " + file.string(), errors)};
+  return mission;
+}
+
+}  // namespace glocal::app

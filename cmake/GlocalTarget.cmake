@@ -1,0 +1,26 @@
+# The one place that sets language standard, warnings and sanitizers for glocal targets.
+#   glocal_target_options(<target>)
+if(GLOCAL_SANITIZE)
+  string(REPLACE "," ";" _glocal_sanitizers "${GLOCAL_SANITIZE}")
+  foreach(_s IN LISTS _glocal_sanitizers)
+    if(NOT _s MATCHES "^(address|undefined|thread|leak)$")
+      message(FATAL_ERROR "GLOCAL_SANITIZE: unknown sanitizer '${_s}' (address, undefined, thread, leak)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST _glocal_sanitizers AND "address" IN_LIST _glocal_sanitizers)
+    message(FATAL_ERROR "GLOCAL_SANITIZE: thread and address sanitizers cannot be combined")
+  endif()
+  # Sanitize everything, generated code included, so instrumented and plain code never mix.
+  add_compile_options(-fsanitize=${GLOCAL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${GLOCAL_SANITIZE})
+endif()
+
+function(glocal_target_options target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wcast-align -Woverloaded-virtual)
+  if(GLOCAL_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()

@@ -1,0 +1,6 @@
+glocal_test_subdirectory(transport)
+glocal_test_subdirectory(roundtrip)
+glocal_test_subdirectory(loopback)
+glocal_test_subdirectory(ros_interop)
+glocal_test_subdirectory(lockstep)
+glocal_test_subdirectory(launcher)

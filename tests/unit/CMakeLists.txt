@@ -1,0 +1,3 @@
+glocal_test_subdirectory(common)
+glocal_test_subdirectory(transport)
+glocal_test_subdirectory(app)
