@@ -37,3 +37,6 @@ if(GLOCAL_BUILD_TESTS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# Installed layout (used by the runtime image): executables in bin/, config in share/glocal/.
+install(DIRECTORY config/ DESTINATION share/glocal/config)

@@ -11,11 +11,11 @@ glocal_idl_library(glocal_ros_msgs OUTPUT_SUBDIR ros IDL_ROOT ${idl_root} FILES
   ${idl_root}/ros/sensor_msgs.idl)
 
 glocal_idl_library(glocal_msgs OUTPUT_SUBDIR glocal_msgs IDL_ROOT ${idl_root} FILES
-  ${idl_root}/glocal/common.idl
-  ${idl_root}/glocal/sim.idl
-  ${idl_root}/glocal/sensing.idl
-  ${idl_root}/glocal/mapping.idl
-  ${idl_root}/glocal/submaps.idl
-  ${idl_root}/glocal/frontiers.idl
-  ${idl_root}/glocal/planning.idl
-  ${idl_root}/glocal/evaluation.idl)
+  ${idl_root}/glocal_msgs/common.idl
+  ${idl_root}/glocal_msgs/sim.idl
+  ${idl_root}/glocal_msgs/sensing.idl
+  ${idl_root}/glocal_msgs/mapping.idl
+  ${idl_root}/glocal_msgs/submaps.idl
+  ${idl_root}/glocal_msgs/frontiers.idl
+  ${idl_root}/glocal_msgs/planning.idl
+  ${idl_root}/glocal_msgs/evaluation.idl)

@@ -9,12 +9,13 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
-      <!-- 32 MiB segment: 8x the largest (4 MiB) message; the 512 KiB default makes 4 MB
-           messages slower than UDP. -->
+      <!-- 64 MiB segment: room for every 4 MiB sample in flight across a participant's
+           writers (streaming 3+ 4 MB batches through 32 MiB collapses to ~30 ms per batch); the
+           512 KiB default makes 4 MB messages slower than UDP. -->
       <transport_descriptor>
         <transport_id>glocal_shm</transport_id>
         <type>SHM</type>
-        <segment_size>33554432</segment_size>
+        <segment_size>67108864</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>glocal_udp_loopback</transport_id>

@@ -6,10 +6,7 @@
 
 #include "glocal/app/component.h"
 #include "glocal/common/yaml_config.h"
-
-#ifndef GLOCAL_SOURCE_DIR
-#error "GLOCAL_SOURCE_DIR must be defined by the build"
-#endif
+#include "glocal/transport/participant.h"
 
 namespace glocal::app {
 
@@ -21,6 +18,13 @@ void MissionConfig::Validate(ConfigErrors& e) const {
     if (!seen.insert(processes[i].component).second) {
       e.Add("processes[" + std::to_string(i) + "].component",
             ConfigErrors::Describe(processes[i].component) + ": runs twice (one process per component)");
+    }
+  }
+  for (size_t i = 0; i < processes.size(); ++i) {
+    if (processes[i].on_exit == "restart" && !processes.empty() &&
+        processes[i].component == ClockOwner()) {
+      e.Add("processes[" + std::to_string(i) + "].on_exit",
+            "'restart': the clock owner cannot restart (the run is its clock)");
     }
   }
   if (!clock.owner.empty() && !seen.contains(clock.owner)) {
@@ -52,11 +56,6 @@ YAML::Node Mission::Section(const std::string& component) const {
   return YAML::Clone(components[component]);
 }
 
-std::filesystem::path ConfigDir() {
-  if (const char* dir = std::getenv("GLOCAL_CONFIG_DIR"); dir != nullptr && *dir != '\0') return dir;
-  return std::filesystem::path(GLOCAL_SOURCE_DIR) / "config";
-}
-
 namespace {
 
 std::string KnownComponents() {
@@ -67,7 +66,7 @@ std::string KnownComponents() {
 
 std::string KnownDriftLevels() {
   std::string out = "none";
-  const auto dir = ConfigDir() / "drift";
+  const auto dir = transport::ConfigDir() / "drift";
   if (std::filesystem::is_directory(dir)) {
     std::set<std::string> levels;
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -132,7 +131,7 @@ Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOver
     }
   }
   const std::string& drift = mission.config.drift;
-  if (drift != "none" && !std::filesystem::exists(ConfigDir() / "drift" / (drift + ".yaml"))) {
+  if (drift != "none" && !std::filesystem::exists(transport::ConfigDir() / "drift" / (drift + ".yaml"))) {
     errors.Add("drift", "'" + drift + "': unknown drift level (known: " + KnownDriftLevels() + ")");
   }
   if (!errors.ok()) return Error{FormatConfigErrors("invalid mission " + file.string(), errors)};

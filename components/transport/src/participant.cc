@@ -33,14 +33,22 @@ int DomainFromEnvironment() {
   return static_cast<int>(domain);
 }
 
+std::filesystem::path ConfigDir() {
+  if (const char* dir = std::getenv("GLOCAL_CONFIG_DIR"); dir != nullptr && *dir != '\0') return dir;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share" / "glocal" / "config";
+    if (std::filesystem::is_directory(installed)) return installed;
+  }
+  return std::filesystem::path(GLOCAL_SOURCE_DIR) / "config";
+}
+
 std::filesystem::path QosProfileFile() {
   if (const char* file = std::getenv("GLOCAL_QOS_FILE"); file != nullptr && *file != '\0') {
     return file;
   }
-  if (const char* dir = std::getenv("GLOCAL_CONFIG_DIR"); dir != nullptr && *dir != '\0') {
-    return std::filesystem::path(dir) / "qos" / "glocal.xml";
-  }
-  return std::filesystem::path(GLOCAL_SOURCE_DIR) / "config" / "qos" / "glocal.xml";
+  return ConfigDir() / "qos" / "glocal.xml";
 }
 
 Status LoadQosProfiles() {

@@ -110,9 +110,6 @@ struct MissionOverrides {
   std::optional<std::string> drift;
 };
 
-// config/ of this installation: GLOCAL_CONFIG_DIR, else the source tree's config/.
-std::filesystem::path ConfigDir();
-
 // Loads, overrides and strictly validates a mission and the config sections of the components
 // it runs (`only`: check just that component's section, as a single component process does).
 // The reason lists every error with its key path.

@@ -30,8 +30,11 @@ namespace glocal::transport {
 // message naming the variable.
 int DomainFromEnvironment();
 
-// The Fast DDS XML profile file: GLOCAL_QOS_FILE, else $GLOCAL_CONFIG_DIR/qos/glocal.xml, else
-// the source tree's config/qos/glocal.xml.
+// config/ of this installation: GLOCAL_CONFIG_DIR, else <executable>/../share/glocal/config when
+// installed, else the source tree's config/.
+std::filesystem::path ConfigDir();
+
+// The Fast DDS XML profile file: GLOCAL_QOS_FILE, else ConfigDir()/qos/glocal.xml.
 std::filesystem::path QosProfileFile();
 
 // Loads the profile file once per process (idempotent, thread-safe).

@@ -15,8 +15,10 @@ class Publisher {
  public:
   using Message = typename PubSubT::type;
 
-  // A sample lent from the writer's shared pool (zero-copy; plain bounded types only). Fill it
-  // and hand it to Write(); a loan that is never written is returned when it goes out of scope.
+  // A sample lent from the writer's pool (plain bounded types only). Fill it and hand it to
+  // Write(); a loan that is never written is returned when it goes out of scope. Delivery is
+  // zero-copy when data-sharing carries it (same host, both sides Fast DDS, data-sharing not
+  // off); otherwise the loan only saves the writer's copy.
   class Loan {
    public:
     Loan(Loan&& other) noexcept : core_(other.core_), sample_(std::exchange(other.sample_, nullptr)) {}

@@ -54,9 +54,10 @@ class ReaderQueue {
 
   explicit ReaderQueue(size_t capacity) : capacity_(std::max<size_t>(1, capacity)) {}
 
-  void set_take(TakeFn take, std::string topic) {
+  void set_take(TakeFn take, std::string topic, bool warn_on_overflow = true) {
     take_ = std::move(take);
     topic_ = std::move(topic);
+    warn_on_overflow_ = warn_on_overflow;
   }
 
   // Listener side.
@@ -132,7 +133,8 @@ class ReaderQueue {
         ++stats_.received;
         if (entries_.size() >= capacity_) {
           entries_.pop_front();
-          ReportDrop(topic_, "queue full, oldest dropped", ++stats_.dropped_overflow);
+          ++stats_.dropped_overflow;
+          if (warn_on_overflow_) ReportDrop(topic_, "queue full, oldest dropped", stats_.dropped_overflow);
         }
         entries_.push_back(std::move(e));
       }
@@ -145,12 +147,38 @@ class ReaderQueue {
   size_t capacity_;
   TakeFn take_;
   std::string topic_;
+  bool warn_on_overflow_ = true;
   mutable std::mutex mutex_;
   std::condition_variable available_;
   std::condition_variable settled_;
   int in_flight_ = 0;
   std::deque<Entry> entries_;
   QueueStats stats_;
+};
+
+// Messages to take into, kept between takes (listener and worker may take concurrently).
+template <class M>
+class SparePool {
+ public:
+  std::unique_ptr<M> Get() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!spares_.empty()) {
+        auto m = std::move(spares_.back());
+        spares_.pop_back();
+        return m;
+      }
+    }
+    return std::make_unique<M>();
+  }
+  void Put(std::unique_ptr<M> m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spares_.size() < 2) spares_.push_back(std::move(m));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<M>> spares_;
 };
 
 inline int64_t SequenceOf(const eprosima::fastdds::dds::SampleInfo& info) {
@@ -175,6 +203,9 @@ struct SubscriberOptions {
   // Rejects malformed messages (NaN poses, counts beyond capacity, ...): they are dropped,
   // counted and logged with the reason, never passed on.
   std::function<Status(const Message&)> validate;
+  // False for readers that only want the latest samples (progress displays): overflow is then
+  // counted but not logged.
+  bool warn_on_overflow = true;
 };
 
 // A typed DDS reader whose listener only takes (copies) samples into a bounded queue; the
@@ -189,7 +220,8 @@ class Subscriber {
                                                     SubscriberOptions<PubSubT> options = {}) {
     std::unique_ptr<Subscriber> s(new Subscriber(std::move(options)));
     Subscriber* raw = s.get();
-    raw->queue_.set_take([raw](auto& out) { raw->TakeAvailable(out); }, std::string(topic));
+    raw->queue_.set_take([raw](auto& out) { raw->TakeAvailable(out); }, std::string(topic),
+                         raw->options_.warn_on_overflow);
     auto core = detail::ReaderCore::Create(participant, topic, std::make_unique<PubSubT>(),
                                            raw->options_.endpoint, 0,
                                            [raw] { raw->queue_.OnData(); });
@@ -239,9 +271,10 @@ class Subscriber {
     detail::ReaderCore* core = live_.load();
     if (core == nullptr) return;
     eprosima::fastdds::dds::SampleInfo info;
-    for (;;) {
-      auto message = std::make_unique<Message>();
-      if (core->native().take_next_sample(message.get(), &info) != ReturnCode_t::RETCODE_OK) break;
+    // A spare message is kept between takes: for big types, allocating (and zeroing) one per
+    // attempt would cost more than the take itself.
+    Ptr message = spares_.Get();
+    while (core->native().take_next_sample(message.get(), &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (options_.validate) {
         if (Status v = options_.validate(*message); !v.ok()) {
@@ -251,11 +284,14 @@ class Subscriber {
       }
       const SimTime stamp = detail::StampOrZero(*message);
       out.push_back({stamp, detail::SequenceOf(info), std::move(message)});
+      message = spares_.Get();
     }
+    spares_.Put(std::move(message));
   }
 
   SubscriberOptions<PubSubT> options_;
   Queue queue_;
+  detail::SparePool<Message> spares_;
   std::atomic<detail::ReaderCore*> live_{nullptr};
   std::unique_ptr<detail::ReaderCore> core_;  // reset first, so no callback outlives the queue
 };
@@ -349,11 +385,10 @@ class LoanSubscriber {
   void TakeAvailable(std::vector<typename Queue::Entry>& out) {
     detail::ReaderCore* core = live_.load();
     if (core == nullptr) return;
-    for (;;) {
-      auto loan = std::make_unique<typename Sample::Loaned>();
-      loan->reader = &core->native();
-      loan->outstanding = &outstanding_;
-      if (core->native().take(loan->data, loan->info, 1) != ReturnCode_t::RETCODE_OK) break;
+    auto loan = spares_.Get();
+    loan->reader = &core->native();
+    loan->outstanding = &outstanding_;
+    while (core->native().take(loan->data, loan->info, 1) == ReturnCode_t::RETCODE_OK) {
       outstanding_.fetch_add(1);
       if (!loan->info[0].valid_data) {
         loan->Return();
@@ -362,11 +397,16 @@ class LoanSubscriber {
       const SimTime stamp = detail::StampOrZero(loan->data[0]);
       const int64_t sequence = detail::SequenceOf(loan->info[0]);
       out.push_back({stamp, sequence, Sample(std::move(loan))});
+      loan = spares_.Get();
+      loan->reader = &core->native();
+      loan->outstanding = &outstanding_;
     }
+    spares_.Put(std::move(loan));
   }
 
   std::atomic<int> outstanding_{0};
   Queue queue_;
+  detail::SparePool<typename Sample::Loaned> spares_;
   std::atomic<detail::ReaderCore*> live_{nullptr};
   std::unique_ptr<detail::ReaderCore> core_;
 };

@@ -1,0 +1,42 @@
+# glocal: two commands on a fresh Debian 12 machine.
+#   make demo   installs what is missing, builds Release, runs the default mission
+#   make test   installs what is missing, builds, runs every test (what CI runs)
+
+BUILD ?= build
+RELEASE_BUILD ?= build-release
+JOBS ?= $(shell nproc)
+DEMO_MISSION ?= config/missions/relay_chain.yaml
+# Warnings are errors in CI.
+WERROR ?= $(if $(CI),ON,OFF)
+CMAKE_FLAGS ?=
+
+.PHONY: all deps build test demo compose format clean
+
+all: build
+
+deps:
+	docker/install_deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGLOCAL_WERROR=$(WERROR) $(CMAKE_FLAGS)
+	cmake --build $(BUILD) -j$(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+demo: deps
+	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DGLOCAL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
+	cmake --build $(RELEASE_BUILD) -j$(JOBS)
+	@echo "glocal demo: the simulator and planners have not landed yet, so this runs the best"
+	@echo "mission that exists: $(DEMO_MISSION), the platform's lockstep relay chain."
+	$(RELEASE_BUILD)/apps/glocal run $(DEMO_MISSION)
+
+# docker/compose.yaml is generated from the demo mission; a test checks it is up to date.
+compose: build
+	$(BUILD)/apps/glocal compose $(DEMO_MISSION) > docker/compose.yaml
+
+format:
+	git ls-files '*.cc' '*.h' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD) $(RELEASE_BUILD)

@@ -1,0 +1,247 @@
+#include "experiment.h"
+
+#include <algorithm>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "glocal/app/component.h"
+#include "glocal/common/yaml_config.h"
+#include "glocal/transport/participant.h"
+#include "supervisor.h"
+
+namespace glocal::launcher {
+
+void ExperimentConfig::Validate(ConfigErrors& e) const {
+  e.Check(!missions.empty(), "missions", missions, "must list at least one mission");
+  e.Check(!seeds.empty(), "seeds", seeds, "must list at least one seed");
+  std::set<uint64_t> unique(seeds.begin(), seeds.end());
+  e.Check(unique.size() == seeds.size(), "seeds", seeds, "must not repeat a seed");
+}
+
+namespace {
+
+struct Job {
+  std::string id;
+  std::filesystem::path mission;
+  std::string drift;
+  uint64_t seed = 0;
+  std::filesystem::path run_dir;
+  std::vector<std::string> argv;
+  pid_t pid = -1;
+  int domain = 0;
+  std::optional<ExitStatus> exit;
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Scalar leaves of a JSON tree as dotted keys ("components.relay_sink.node.hash").
+void Flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+    }
+  } else if (j.is_string()) {
+    out[prefix] = j.get<std::string>();
+  } else if (j.is_number() || j.is_boolean()) {
+    out[prefix] = j.dump();
+  }
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
+  Result<YAML::Node> root = LoadYamlFile(request.file);
+  if (!root.ok()) {
+    std::cerr << root.reason() << "\n";
+    return app::kExitBadConfig;
+  }
+  Result<ExperimentConfig> config = ConfigFromYaml<ExperimentConfig>(*root);
+  if (!config.ok()) {
+    std::cerr << "experiment " << request.file.string() << ": " << config.reason();
+    return app::kExitBadConfig;
+  }
+  if (request.jobs < 1) {
+    std::cerr << "--jobs " << request.jobs << ": must be >= 1\n";
+    return app::kExitBadConfig;
+  }
+  // Every mission must load before anything runs: a typo in the last one must not surface
+  // after an hour of runs.
+  const auto base = request.file.parent_path();
+  std::vector<Job> jobs;
+  const std::vector<std::string> drifts =
+      config->drifts.empty() ? std::vector<std::string>{""} : config->drifts;
+  for (const auto& mission_name : config->missions) {
+    const std::filesystem::path mission =
+        std::filesystem::path(mission_name).is_absolute() ? std::filesystem::path(mission_name) : base / mission_name;
+    for (const auto& drift : drifts) {
+      app::MissionOverrides check{.set = config->set, .seed = std::nullopt, .drift = std::nullopt};
+      if (!drift.empty()) check.drift = drift;
+      Result<app::Mission> loaded = app::LoadMission(mission, check);
+      if (!loaded.ok()) {
+        std::cerr << loaded.reason();
+        return app::kExitBadConfig;
+      }
+      for (uint64_t seed : config->seeds) {
+        Job job;
+        job.mission = mission;
+        job.drift = drift.empty() ? loaded->config.drift : drift;
+        job.seed = seed;
+        job.id = loaded->config.name + "-" + job.drift + "-seed" + std::to_string(seed);
+        job.run_dir = request.out / "runs" / job.id;
+        job.argv = {(ExecutableDir() / "glocal").string(), "run", mission.string(),
+                    "--seed", std::to_string(seed), "--out", job.run_dir.string(), "--no-progress"};
+        if (!drift.empty()) job.argv.insert(job.argv.end(), {"--drift", drift});
+        for (const auto& s : config->set) job.argv.insert(job.argv.end(), {"--set", s});
+        if (config->single_process) job.argv.push_back("--single-process");
+        jobs.push_back(std::move(job));
+      }
+    }
+  }
+  std::filesystem::create_directories(request.out / "runs");
+  spdlog::info("experiment '{}': {} runs, {} at a time -> {}", config->name, jobs.size(),
+               request.jobs, request.out.string());
+
+  // Each concurrent job gets its own DDS domain so runs never see each other.
+  const int base_domain = transport::DomainFromEnvironment();
+  std::vector<int> free_domains;
+  for (int slot = 0; slot < request.jobs; ++slot) free_domains.push_back((base_domain + 1 + slot) % 233);
+  size_t next = 0;
+  size_t done = 0;
+  std::vector<Job*> running;
+  bool interrupted = false;
+  while (done < jobs.size()) {
+    if (stop.stop_requested() && !interrupted) {
+      interrupted = true;
+      for (Job* j : running) kill(j->pid, SIGINT);
+      next = jobs.size();
+    }
+    while (!interrupted && next < jobs.size() && !free_domains.empty()) {
+      Job& job = jobs[next++];
+      job.domain = free_domains.back();
+      free_domains.pop_back();
+      std::filesystem::create_directories(job.run_dir);
+      setenv("GLOCAL_DDS_DOMAIN", std::to_string(job.domain).c_str(), 1);
+      Result<pid_t> pid = Spawn(job.argv, request.out / "runs" / (job.id + ".log"));
+      setenv("GLOCAL_DDS_DOMAIN", std::to_string(base_domain).c_str(), 1);
+      if (!pid.ok()) {
+        spdlog::error("{}: {}", job.id, pid.reason());
+        job.exit = ExitStatus{.signaled = false, .code = app::kExitFailed, .signal = 0};
+        free_domains.push_back(job.domain);
+        ++done;
+        continue;
+      }
+      job.pid = *pid;
+      running.push_back(&job);
+      spdlog::info("[{}/{}] {} (domain {})", next, jobs.size(), job.id, job.domain);
+    }
+    if (interrupted && running.empty()) break;
+    while (auto reaped = ReapAny()) {
+      auto it = std::find_if(running.begin(), running.end(), [&](Job* j) { return j->pid == reaped->first; });
+      if (it == running.end()) continue;
+      (*it)->exit = reaped->second;
+      spdlog::info("{}: {}", (*it)->id, reaped->second.ok() ? "ok" : reaped->second.Describe());
+      free_domains.push_back((*it)->domain);
+      running.erase(it);
+      ++done;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+
+  // Aggregate.
+  nlohmann::json runs = nlohmann::json::array();
+  std::map<std::string, std::vector<const nlohmann::json*>> by_group;
+  std::vector<std::map<std::string, std::string>> rows;
+  std::set<std::string> columns;
+  for (const Job& job : jobs) {
+    nlohmann::json summary;
+    if (std::ifstream in(job.run_dir / "summary.json"); in) {
+      try {
+        summary = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception&) {
+      }
+    }
+    nlohmann::json run = {{"id", job.id},
+                          {"mission_file", job.mission.string()},
+                          {"drift", job.drift},
+                          {"seed", job.seed},
+                          {"run_dir", job.run_dir.string()},
+                          {"exit", job.exit ? job.exit->Describe() : "not run"},
+                          {"result", summary.is_object() ? summary.value("result", "failed") : "not run"},
+                          {"summary", summary}};
+    runs.push_back(run);
+    std::map<std::string, std::string> row;
+    Flatten(run, "", row);
+    for (const auto& [k, v] : row) columns.insert(k);
+    rows.push_back(std::move(row));
+  }
+  nlohmann::json groups = nlohmann::json::object();
+  for (const auto& run : runs) by_group[run["summary"].value("mission", run["id"].get<std::string>()) + "/" + run["drift"].get<std::string>()].push_back(&run);
+  int failed = 0;
+  for (const auto& [group, members] : by_group) {
+    std::vector<double> wall, rtf;
+    int ok = 0;
+    for (const auto* r : members) {
+      if ((*r)["result"] == "ok") {
+        ++ok;
+        wall.push_back((*r)["summary"].value("wall_s", 0.0));
+        rtf.push_back((*r)["summary"].value("realtime_factor", 0.0));
+      }
+    }
+    failed += static_cast<int>(members.size()) - ok;
+    groups[group] = {{"runs", members.size()},
+                     {"ok", ok},
+                     {"median_wall_s", Median(wall)},
+                     {"median_realtime_factor", Median(rtf)}};
+  }
+  const nlohmann::json experiment = {{"experiment", config->name},
+                                     {"file", request.file.string()},
+                                     {"jobs", request.jobs},
+                                     {"interrupted", interrupted},
+                                     {"groups", groups},
+                                     {"runs", runs}};
+  std::ofstream(request.out / "experiment.json") << experiment.dump(2) << "\n";
+  std::ofstream csv(request.out / "runs.csv");
+  bool first = true;
+  for (const auto& c : columns) {
+    csv << (first ? "" : ",") << CsvField(c);
+    first = false;
+  }
+  csv << "\n";
+  for (const auto& row : rows) {
+    first = true;
+    for (const auto& c : columns) {
+      auto it = row.find(c);
+      csv << (first ? "" : ",") << (it == row.end() ? "" : CsvField(it->second));
+      first = false;
+    }
+    csv << "\n";
+  }
+  for (const auto& [group, g] : groups.items()) {
+    spdlog::info("{}: {}/{} ok, median wall {:.2f} s, median {:.1f}x realtime", group,
+                 g["ok"].get<int>(), g["runs"].get<size_t>(), g["median_wall_s"].get<double>(),
+                 g["median_realtime_factor"].get<double>());
+  }
+  if (interrupted) return app::kExitInterrupted;
+  return failed == 0 ? app::kExitOk : app::kExitFailed;
+}
+
+}  // namespace glocal::launcher
