@@ -93,7 +93,7 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
     const std::filesystem::path mission =
         std::filesystem::path(mission_name).is_absolute() ? std::filesystem::path(mission_name) : base / mission_name;
     for (const auto& drift : drifts) {
-      app::MissionOverrides check{.set = config->set, .seed = std::nullopt, .drift = std::nullopt};
+      app::MissionOverrides check{.set = config->set};
       if (!drift.empty()) check.drift = drift;
       Result<app::Mission> loaded = app::LoadMission(mission, check);
       if (!loaded.ok()) {

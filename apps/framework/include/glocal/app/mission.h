@@ -105,9 +105,9 @@ struct Mission {
 };
 
 struct MissionOverrides {
-  std::vector<std::string> set;  // "key.path=value", applied in order
-  std::optional<uint64_t> seed;
-  std::optional<std::string> drift;
+  std::vector<std::string> set = {};  // "key.path=value", applied in order
+  std::optional<uint64_t> seed = {};
+  std::optional<std::string> drift = {};
 };
 
 // Loads, overrides and strictly validates a mission and the config sections of the components

@@ -1,0 +1,8 @@
+# The relay chain over several seeds: every run must succeed, and the sink hash must differ
+# between seeds and repeat for the same seed.
+name: relay_seeds
+missions:
+  - ../missions/relay_chain.yaml
+seeds: [1, 2, 3]
+set:
+  - clock.duration_s=5

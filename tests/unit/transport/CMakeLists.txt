@@ -1,0 +1,4 @@
+add_executable(unit_transport transport_test.cc)
+target_link_libraries(unit_transport PRIVATE glocal_transport GTest::gtest_main)
+glocal_target_options(unit_transport)
+gtest_discover_tests(unit_transport PROPERTIES ENVIRONMENT GLOCAL_DDS_DOMAIN=101 TIMEOUT 120)
