@@ -12,6 +12,11 @@ if(GLOCAL_SANITIZE)
   endif()
   # Sanitize everything, generated code included, so instrumented and plain code never mix.
   add_compile_options(-fsanitize=${GLOCAL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  if("undefined" IN_LIST _glocal_sanitizers)
+    # Fast DDS 2.9.1 lends data-sharing samples at 4-byte aligned addresses whatever the type's
+    # alignment (harmless on x86-64); the alignment check would flag every loaned block batch.
+    add_compile_options(-fno-sanitize=alignment)
+  endif()
   add_link_options(-fsanitize=${GLOCAL_SANITIZE})
 endif()
 
@@ -22,5 +27,9 @@ function(glocal_target_options target)
                                            -Wcast-align -Woverloaded-virtual)
   if(GLOCAL_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  get_target_property(_type ${target} TYPE)
+  if(_type STREQUAL "EXECUTABLE" AND GLOCAL_SANITIZE MATCHES "address")
+    target_sources(${target} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/asan_default_options.cc)
   endif()
 endfunction()

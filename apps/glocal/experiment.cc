@@ -71,12 +71,12 @@ std::string CsvField(const std::string& s) {
 int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
   Result<YAML::Node> root = LoadYamlFile(request.file);
   if (!root.ok()) {
-    std::cerr << root.reason() << "\n";
+    app::PrintError(root.reason());
     return app::kExitBadConfig;
   }
   Result<ExperimentConfig> config = ConfigFromYaml<ExperimentConfig>(*root);
   if (!config.ok()) {
-    std::cerr << "experiment " << request.file.string() << ": " << config.reason();
+    app::PrintError("experiment " + request.file.string() + ": " + config.reason());
     return app::kExitBadConfig;
   }
   if (request.jobs < 1) {
@@ -97,7 +97,7 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
       if (!drift.empty()) check.drift = drift;
       Result<app::Mission> loaded = app::LoadMission(mission, check);
       if (!loaded.ok()) {
-        std::cerr << loaded.reason();
+        app::PrintError(loaded.reason());
         return app::kExitBadConfig;
       }
       for (uint64_t seed : config->seeds) {

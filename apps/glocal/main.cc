@@ -18,7 +18,7 @@ int Compose(const std::filesystem::path& mission_file) {
   using glocal::transport::ConfigDir;
   auto mission = glocal::app::LoadMission(mission_file, {});
   if (!mission.ok()) {
-    std::cerr << mission.reason();
+    glocal::app::PrintError(mission.reason());
     return glocal::app::kExitBadConfig;
   }
   // Inside the image the mission is found under the installed config folder.

@@ -316,7 +316,7 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
   }
   Result<app::Mission> mission = app::LoadMission(request.mission_file, overrides);
   if (!mission.ok()) {
-    std::cerr << mission.reason();
+    app::PrintError(mission.reason());
     outcome.exit_code = app::kExitBadConfig;
     return outcome;
   }

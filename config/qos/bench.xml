@@ -2,7 +2,7 @@
 <!--
   Profiles for tests/bench/bench_transport only, loaded on top of glocal.xml. Every participant
   profile here is LOOPBACK ONLY like glocal_loopback: no built-in transports, no multicast.
-    bench_shm_only  shared-memory transport only (discovery over SHM too), glocal's 32 MiB segment
+    bench_shm_only  shared-memory transport only (discovery over SHM too), glocal's 64 MiB segment
     bench_udp_only  UDPv4 whitelisted to 127.0.0.1, glocal's 4 MiB buffers, unicast discovery
   Endpoint profiles are glocal_stream with data-sharing forced ON (zero-copy path: creation fails
   rather than silently falling back) or OFF (the copying paths).
@@ -13,7 +13,7 @@
       <transport_descriptor>
         <transport_id>bench_shm</transport_id>
         <type>SHM</type>
-        <segment_size>33554432</segment_size>
+        <segment_size>67108864</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>bench_udp_loopback</transport_id>

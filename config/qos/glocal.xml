@@ -39,6 +39,13 @@
           <transport_id>glocal_udp_loopback</transport_id>
         </userTransports>
         <builtin>
+          <!-- A crashed peer must be unmatched quickly: until then reliable writers wait for
+               its acknowledgments (a restarted component would find its upstream blocked).
+               5 s stays well below Write()'s retry time and survives a loaded machine. -->
+          <discovery_config>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </metatrafficUnicastLocatorList>

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -147,6 +148,11 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
   clock.reset();
   participant->reset();
   return status;
+}
+
+void PrintError(std::string_view reason) {
+  while (!reason.empty() && reason.back() == '\n') reason.remove_suffix(1);
+  std::cerr << reason << std::endl;
 }
 
 int ComponentMain(const std::string& component, int argc, char** argv) {

@@ -69,6 +69,9 @@ inline constexpr int kExitFailed = 1;
 inline constexpr int kExitBadConfig = 2;
 inline constexpr int kExitInterrupted = 130;
 
+// Writes an error for the operator to stderr, ending in exactly one newline.
+void PrintError(std::string_view reason);
+
 // main() of every glocal_<component> process: parse the command line, load and validate the
 // config, build the node, run until stopped, return the exit code.
 int ComponentMain(const std::string& component, int argc, char** argv);

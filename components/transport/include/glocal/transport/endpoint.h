@@ -32,8 +32,9 @@ struct EndpointOptions {
   int32_t max_instances = 1;
   // Takes part in the lockstep start-up handshake and per-step acknowledgment wait.
   bool lockstep = true;
-  // How long Write() retries a write that Fast DDS refused (full history) before giving up.
-  std::chrono::milliseconds write_timeout{5000};
+  // How long Write() retries a write that Fast DDS refused (full history) before giving up;
+  // longer than the participant lease (5 s), so a crashed reader is unmatched first.
+  std::chrono::milliseconds write_timeout{15000};
 };
 
 namespace detail {

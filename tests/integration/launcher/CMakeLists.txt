@@ -1,0 +1,25 @@
+# The launcher end to end: crash, restart, Ctrl-C, bad configs, experiments, compose. Each
+# ctest runs one gtest case on its own DDS domain (180..199 belong to lockstep/ and launcher/);
+# the experiment's runs use the domains after its base (--jobs 2: 191, 192).
+add_executable(integration_launcher launcher_test.cc)
+target_link_libraries(integration_launcher PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json yaml-cpp)
+target_include_directories(integration_launcher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(integration_launcher PRIVATE
+  GLOCAL_LAUNCHER="$<TARGET_FILE:glocal>"
+  GLOCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  GLOCAL_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+add_dependencies(integration_launcher glocal glocal_relay_source glocal_relay_stage glocal_relay_sink)
+glocal_target_options(integration_launcher)
+
+function(glocal_launcher_test name filter domain timeout)
+  add_test(NAME integration.launcher.${name} COMMAND integration_launcher --gtest_filter=${filter})
+  set_tests_properties(integration.launcher.${name} PROPERTIES
+    ENVIRONMENT "GLOCAL_DDS_DOMAIN=${domain}" TIMEOUT ${timeout} LABELS "integration")
+endfunction()
+
+glocal_launcher_test(sigkill_ends_run LauncherCrash.SigkilledStageEndsTheRunAndLeavesNoShm 183 600)
+glocal_launcher_test(sigkill_restart LauncherCrash.SigkilledStageIsRestartedAndTheRunSucceeds 184 600)
+glocal_launcher_test(sigint LauncherInterrupt.SigintStopsEveryComponentAndLeavesNoShm 185 600)
+glocal_launcher_test(bad_config LauncherBadConfig.* 186 300)
+glocal_launcher_test(compose LauncherCompose.* 187 300)
+glocal_launcher_test(experiment LauncherExperiment.* 190 1200)
