@@ -408,7 +408,7 @@ void CheckKeys(const YAML::Node& map, const std::vector<std::string>& valid_keys
   std::vector<std::string> seen;
   for (const auto& entry : map) {
     if (!entry.first.IsScalar()) {
-      AddAtPrefix(errors, "keys must be names, got " + DescribeNode(entry.first));
+      errors.Add("", "keys must be names, got " + DescribeNode(entry.first));
       continue;
     }
     const std::string& key = entry.first.Scalar();
@@ -421,13 +421,6 @@ void CheckKeys(const YAML::Node& map, const std::vector<std::string>& valid_keys
       errors.Add(key, UnknownKeyMessage(key, valid_keys));
     }
   }
-}
-
-void AddAtPrefix(ConfigErrors& errors, std::string message) {
-  // Join("", p) is p, so adding through an unprefixed collector yields exactly the prefix.
-  ConfigErrors at_prefix;
-  at_prefix.Add(errors.prefix(), std::move(message));
-  errors.Merge(at_prefix);
 }
 
 YAML::Node FloatingNode(double value) { return FloatingNodeOf(value); }

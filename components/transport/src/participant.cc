@@ -166,17 +166,6 @@ Status Participant::WaitForAllAcknowledgments(std::chrono::nanoseconds timeout) 
   return Status::Ok();
 }
 
-void Participant::NotifyChange() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    changes_.fetch_add(1);
-  }
-  changed_.notify_all();
-}
-
-void Participant::WaitForChange(uint64_t seen, std::chrono::nanoseconds timeout) const {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return changes_.load() != seen; });
-}
+void Participant::NotifyChange() { changes_.fetch_add(1); }
 
 }  // namespace glocal::transport

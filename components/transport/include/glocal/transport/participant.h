@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -83,11 +82,9 @@ class Participant {
   // Waits until every lockstep writer's samples are acknowledged by all matched readers.
   Status WaitForAllAcknowledgments(std::chrono::nanoseconds timeout) const;
 
-  // Bumped whenever an endpoint is added, removed or (un)matched; waiters are woken.
+  // Bumped whenever an endpoint is added, removed or (un)matched.
   uint64_t change_count() const { return changes_.load(); }
   void NotifyChange();
-  // Waits until change_count() differs from `seen` or the timeout passes.
-  void WaitForChange(uint64_t seen, std::chrono::nanoseconds timeout) const;
 
  private:
   Participant() = default;
@@ -99,7 +96,6 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
 
   mutable std::mutex mutex_;
-  mutable std::condition_variable changed_;
   std::atomic<uint64_t> changes_{0};
   uint64_t next_id_ = 1;
   std::vector<std::pair<uint64_t, EndpointInfo>> endpoints_;

@@ -54,9 +54,6 @@ std::string DescribeNode(const YAML::Node& node);
 void CheckKeys(const YAML::Node& map, const std::vector<std::string>& valid_keys,
                ConfigErrors& errors);
 
-// Adds an error at the path `errors` itself stands for (ConfigErrors::Add needs a field).
-void AddAtPrefix(ConfigErrors& errors, std::string message);
-
 // Shortest text that reads back as the same value; YAML spellings for inf and nan.
 YAML::Node FloatingNode(double value);
 YAML::Node FloatingNode(float value);
@@ -155,7 +152,7 @@ template <ConfigStruct T>
 void LoadStruct(const YAML::Node& node, T& config, ConfigErrors& errors) {
   if (!node.IsDefined() || node.IsNull()) return;  // "section:" with nothing under it
   if (!node.IsMap()) {
-    AddAtPrefix(errors, "expected a map, got " + DescribeNode(node));
+    errors.Add("", "expected a map, got " + DescribeNode(node));
     return;
   }
   std::vector<std::string> keys;
