@@ -11,15 +11,9 @@ target_compile_definitions(integration_launcher PRIVATE
 add_dependencies(integration_launcher glocal glocal_relay_source glocal_relay_stage glocal_relay_sink)
 glocal_target_options(integration_launcher)
 
-function(glocal_launcher_test name filter domain timeout)
-  add_test(NAME integration.launcher.${name} COMMAND integration_launcher --gtest_filter=${filter})
-  set_tests_properties(integration.launcher.${name} PROPERTIES
-    ENVIRONMENT "GLOCAL_DDS_DOMAIN=${domain}" TIMEOUT ${timeout} LABELS "integration")
-endfunction()
-
-glocal_launcher_test(sigkill_ends_run LauncherCrash.SigkilledStageEndsTheRunAndLeavesNoShm 183 600)
-glocal_launcher_test(sigkill_restart LauncherCrash.SigkilledStageIsRestartedAndTheRunSucceeds 184 600)
-glocal_launcher_test(sigint LauncherInterrupt.SigintStopsEveryComponentAndLeavesNoShm 185 600)
-glocal_launcher_test(bad_config LauncherBadConfig.* 186 300)
-glocal_launcher_test(compose LauncherCompose.* 187 300)
-glocal_launcher_test(experiment LauncherExperiment.* 190 1200)
+glocal_gtest_case(integration_launcher integration.launcher.sigkill_ends_run LauncherCrash.SigkilledStageEndsTheRunAndLeavesNoShm 183 600)
+glocal_gtest_case(integration_launcher integration.launcher.sigkill_restart LauncherCrash.SigkilledStageIsRestartedAndTheRunSucceeds 184 600)
+glocal_gtest_case(integration_launcher integration.launcher.sigint LauncherInterrupt.SigintStopsEveryComponentAndLeavesNoShm 185 600)
+glocal_gtest_case(integration_launcher integration.launcher.bad_config LauncherBadConfig.* 186 300)
+glocal_gtest_case(integration_launcher integration.launcher.compose LauncherCompose.* 187 300)
+glocal_gtest_case(integration_launcher integration.launcher.experiment LauncherExperiment.* 190 1200)

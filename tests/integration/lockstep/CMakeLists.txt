@@ -11,12 +11,6 @@ target_compile_definitions(integration_lockstep PRIVATE
 add_dependencies(integration_lockstep glocal glocal_relay_source glocal_relay_stage glocal_relay_sink)
 glocal_target_options(integration_lockstep)
 
-function(glocal_lockstep_test name filter domain timeout)
-  add_test(NAME integration.lockstep.${name} COMMAND integration_lockstep --gtest_filter=${filter})
-  set_tests_properties(integration.lockstep.${name} PROPERTIES
-    ENVIRONMENT "GLOCAL_DDS_DOMAIN=${domain}" TIMEOUT ${timeout} LABELS "integration")
-endfunction()
-
-glocal_lockstep_test(layout_independent Lockstep.SameHashInProcessesAndInOneProcess 180 1200)
-glocal_lockstep_test(repeatable Lockstep.SameSeedTwiceGivesTheSameHash 181 900)
-glocal_lockstep_test(realtime Lockstep.RealtimeRunCompletes 182 600)
+glocal_gtest_case(integration_lockstep integration.lockstep.layout_independent Lockstep.SameHashInProcessesAndInOneProcess 180 1200)
+glocal_gtest_case(integration_lockstep integration.lockstep.repeatable Lockstep.SameSeedTwiceGivesTheSameHash 181 900)
+glocal_gtest_case(integration_lockstep integration.lockstep.realtime Lockstep.RealtimeRunCompletes 182 600)
