@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <span>
 
+#include <spdlog/spdlog.h>
+
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
 #include "glocal/transport/subscriber.h"
@@ -25,12 +27,21 @@ transport::EndpointOptions BatchEndpoint() {
   return o;
 }
 
-Status ValidBatch(const Batch& b) {
-  if (b.num_blocks() > kMaxBlocksPerBatch) {
-    return Error{"num_blocks " + std::to_string(b.num_blocks()) + " exceeds 128"};
+// Malformed batches are dropped and counted, never passed on.
+class BatchCheck {
+ public:
+  bool Accept(const Batch& b) {
+    if (b.num_blocks() <= kMaxBlocksPerBatch) return true;
+    ++invalid_;
+    spdlog::warn("dropped a batch with num_blocks {} > {}; {} dropped so far", b.num_blocks(),
+                 kMaxBlocksPerBatch, invalid_);
+    return false;
   }
-  return Status::Ok();
-}
+  uint64_t invalid() const { return invalid_; }
+
+ private:
+  uint64_t invalid_ = 0;
+};
 
 void StampBatch(Batch& b, const transport::Tick& tick, uint64_t seq) {
   b.header().stamp(transport::ToWire(tick.time));
@@ -83,7 +94,7 @@ class SourceNode final : public transport::Node {
   uint64_t sent_ = 0;
 };
 
-class StageNode final : public transport::Node {
+class StageNode final : public transport::Node, private BatchCheck {
  public:
   StageNode(const StageConfig& config, std::unique_ptr<transport::LoanSubscriber<BatchType>> in,
             std::unique_ptr<transport::Publisher<BatchType>> out)
@@ -91,12 +102,11 @@ class StageNode final : public transport::Node {
 
   Status Step(const transport::Tick& tick) override {
     for (auto& sample : in_->TakeBefore(tick.time)) {
-      if (Status v = ValidBatch(*sample); !v.ok()) return v;
+      if (!Accept(*sample)) continue;
       auto loan = out_->Borrow();
       if (!loan.ok()) return Error{loan.reason()};
       Batch& b = **loan;
       const size_t voxels = size_t{sample->num_blocks()} * kVoxelsPerBlock;
-      b.header() = sample->header();
       StampBatch(b, tick, forwarded_);
       b.map_id(sample->map_id());
       b.batch_index(sample->batch_index());
@@ -120,7 +130,8 @@ class StageNode final : public transport::Node {
   nlohmann::json Summary() const override {
     const auto stats = in_->stats();
     return {{"batches_forwarded", forwarded_}, {"received", stats.received},
-            {"dropped_overflow", stats.dropped_overflow}, {"lost", stats.lost}};
+            {"dropped_overflow", stats.dropped_overflow}, {"dropped_invalid", invalid()},
+            {"lost", stats.lost}};
   }
 
  private:
@@ -130,13 +141,13 @@ class StageNode final : public transport::Node {
   uint64_t forwarded_ = 0;
 };
 
-class SinkNode final : public transport::Node {
+class SinkNode final : public transport::Node, private BatchCheck {
  public:
   explicit SinkNode(std::unique_ptr<transport::LoanSubscriber<BatchType>> in) : in_(std::move(in)) {}
 
   Status Step(const transport::Tick& tick) override {
     for (auto& sample : in_->TakeBefore(tick.time)) {
-      if (Status v = ValidBatch(*sample); !v.ok()) return v;
+      if (!Accept(*sample)) continue;
       const size_t voxels = size_t{sample->num_blocks()} * kVoxelsPerBlock;
       hash_.AddValue(tick.step);
       hash_.AddValue(sample->header().stamp().nanoseconds());
@@ -152,7 +163,8 @@ class SinkNode final : public transport::Node {
   nlohmann::json Summary() const override {
     const auto stats = in_->stats();
     return {{"hash", Hex(hash_.value())}, {"batches_received", received_},
-            {"dropped_overflow", stats.dropped_overflow}, {"lost", stats.lost}};
+            {"dropped_overflow", stats.dropped_overflow}, {"dropped_invalid", invalid()},
+            {"lost", stats.lost}};
   }
 
  private:
