@@ -5,7 +5,9 @@
 BUILD ?= build
 RELEASE_BUILD ?= build-release
 JOBS ?= $(shell nproc)
-DEMO_MISSION ?= config/missions/relay_chain.yaml
+DEMO_MISSION ?= config/missions/maze.yaml
+DEMO_DRIFT ?= moderate
+DEMO_SEED ?= 1
 # Warnings are errors in CI.
 WERROR ?= $(if $(CI),ON,OFF)
 CMAKE_FLAGS ?=
@@ -27,9 +29,10 @@ test: build
 demo: deps
 	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DGLOCAL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
 	cmake --build $(RELEASE_BUILD) -j$(JOBS)
-	@echo "glocal demo: the simulator and planners have not landed yet, so this runs the best"
-	@echo "mission that exists: $(DEMO_MISSION), the platform's lockstep relay chain."
-	$(RELEASE_BUILD)/apps/glocal run $(DEMO_MISSION)
+	@echo "glocal demo: the paper's maze at $(DEMO_DRIFT) drift. The exploration planner has not"
+	@echo "landed yet: the route stand-in flies the generator's route in the drifting odometry frame"
+	@echo "(so it may graze a wall), and the evaluator scores coverage and drift against ground truth."
+	$(RELEASE_BUILD)/apps/glocal run $(DEMO_MISSION) --drift $(DEMO_DRIFT) --seed $(DEMO_SEED)
 
 # docker/compose.yaml is generated from the demo mission; a test checks it is up to date.
 compose: build

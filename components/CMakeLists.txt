@@ -1,3 +1,7 @@
 add_subdirectory(common)
 add_subdirectory(transport)
+add_subdirectory(world)
 add_subdirectory(relay)
+add_subdirectory(sensing)
+add_subdirectory(evaluation)
+add_subdirectory(planning)

@@ -19,18 +19,22 @@ done
 # Build and test: compilers, the DDS stack with its code generator (Java),
 # the libraries of DESIGN.md §6 that the code uses, and the tools the tests
 # call (Cyclone DDS for the ROS 2 interop test, docker-compose to validate
-# the compose file offline, iproute2 for network namespaces).
+# the compose file offline, iproute2 for network namespaces). The simulator
+# loads meshes with assimp and casts lidar rays with Embree 3; run plots are
+# drawn with matplotlib.
 build_packages=(
   build-essential cmake make git pkg-config ca-certificates
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libassimp-dev libembree-dev python3-matplotlib
   cyclonedds-dev cyclonedds-tools
   docker-compose iproute2 procps python3
 )
 # Runtime: what the built apps link against, plus the shm cleaner.
 runtime_packages=(
   libfastrtps2.9 libfastcdr1 fastdds-tools libyaml-cpp0.7 libspdlog1.10 libfmt9 procps
+  libassimp5 libembree3-3 python3 python3-matplotlib
 )
 
 if ((runtime_only)); then packages=("${runtime_packages[@]}"); else packages=("${build_packages[@]}"); fi

@@ -1,6 +1,7 @@
 #include "experiment.h"
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <iostream>
@@ -8,12 +9,13 @@
 #include <set>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "glocal/app/component.h"
 #include "glocal/common/yaml_config.h"
 #include "glocal/transport/participant.h"
+#include "plots.h"
 #include "supervisor.h"
 
 namespace glocal::launcher {
@@ -23,6 +25,10 @@ void ExperimentConfig::Validate(ConfigErrors& e) const {
   e.Check(!seeds.empty(), "seeds", seeds, "must list at least one seed");
   std::set<uint64_t> unique(seeds.begin(), seeds.end());
   e.Check(unique.size() == seeds.size(), "seeds", seeds, "must not repeat a seed");
+  e.Check(!table.empty() && table.find('/') == std::string::npos, "table", table,
+          "must be a file name without '/'");
+  e.Check(reference_tolerance_percent > 0.0, "reference_tolerance_percent",
+          reference_tolerance_percent, "must be > 0");
 }
 
 namespace {
@@ -39,6 +45,93 @@ struct Job {
   std::optional<ExitStatus> exit;
 };
 
+struct MeanStd {
+  double mean = 0.0;
+  double std = 0.0;  // sample standard deviation (n - 1); 0 for one value
+  size_t n = 0;
+};
+
+MeanStd Aggregate(const std::vector<double>& v) {
+  MeanStd m;
+  m.n = v.size();
+  if (v.empty()) return m;
+  for (double x : v) m.mean += x;
+  m.mean /= static_cast<double>(v.size());
+  if (v.size() > 1) {
+    double ss = 0.0;
+    for (double x : v) ss += (x - m.mean) * (x - m.mean);
+    m.std = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  }
+  return m;
+}
+
+// The metric table: per group and metric, mean +- std over the runs that have the value (runs
+// where it is null, e.g. a drift that was never reached, are counted as missing), beside the
+// reference when there is one.
+nlohmann::json MetricTable(
+    const ExperimentConfig& config,
+    const std::map<std::string, std::vector<const nlohmann::json*>>& groups) {
+  nlohmann::json table = nlohmann::json::object();
+  for (const auto& [group, members] : groups) {
+    const std::string drift = (*members.front())["drift"].get<std::string>();
+    nlohmann::json row = nlohmann::json::object();
+    for (const auto& metric : config.metrics) {
+      std::vector<double> values;
+      for (const auto* r : members) {
+        const nlohmann::json& v = (*r)["summary"].value(metric, nlohmann::json());
+        if (v.is_number()) values.push_back(v.get<double>());
+        if (v.is_boolean()) values.push_back(v.get<bool>() ? 1.0 : 0.0);
+      }
+      const MeanStd m = Aggregate(values);
+      nlohmann::json cell = {{"mean", m.n ? nlohmann::json(m.mean) : nlohmann::json()},
+                             {"std", m.n ? nlohmann::json(m.std) : nlohmann::json()},
+                             {"n", m.n},
+                             {"missing", members.size() - m.n}};
+      for (const auto& ref : config.reference) {
+        if (ref.drift != drift || ref.metric != metric) continue;
+        const double deviation =
+            m.n && ref.mean != 0.0 ? 100.0 * (m.mean - ref.mean) / ref.mean : 0.0;
+        cell["reference"] = {{"mean", ref.mean}, {"std", ref.std}, {"source", ref.source}};
+        cell["deviation_percent"] = m.n ? nlohmann::json(deviation) : nlohmann::json();
+        cell["agrees"] = m.n > 0 && std::abs(deviation) <= config.reference_tolerance_percent;
+      }
+      row[metric] = cell;
+    }
+    table[group] = row;
+  }
+  return table;
+}
+
+std::string Markdown(const ExperimentConfig& config, const nlohmann::json& table) {
+  auto number = [](const nlohmann::json& v) {
+    return v.is_number() ? fmt::format("{:.3g}", v.get<double>()) : std::string("–");
+  };
+  std::string out = "# " + config.name + "\n\nmean ± std over seeds (n = runs with a value)";
+  if (!config.reference.empty()) {
+    out += fmt::format("; reference beside it, agreement = mean within ±{:.0f} %",
+                       config.reference_tolerance_percent);
+  }
+  out += "\n\n| group | metric | mean ± std | n | reference | deviation | agrees |\n";
+  out += "|---|---|---|---|---|---|---|\n";
+  for (const auto& [group, row] : table.items()) {
+    for (const auto& metric : config.metrics) {
+      const nlohmann::json& c = row[metric];
+      std::string ref = "", dev = "", agrees = "";
+      if (c.contains("reference")) {
+        ref = number(c["reference"]["mean"]) + " ± " + number(c["reference"]["std"]);
+        dev = c["deviation_percent"].is_number()
+                  ? fmt::format("{:+.0f} %", c["deviation_percent"].get<double>())
+                  : "–";
+        agrees = c["agrees"].get<bool>() ? "yes" : "**no**";
+      }
+      out +=
+          fmt::format("| {} | {} | {} ± {} | {} | {} | {} | {} |\n", group, metric,
+                      number(c["mean"]), number(c["std"]), c["n"].get<size_t>(), ref, dev, agrees);
+    }
+  }
+  return out;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -47,7 +140,8 @@ double Median(std::vector<double> v) {
 }
 
 // Scalar leaves of a JSON tree as dotted keys ("components.relay_sink.node.hash").
-void Flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+void Flatten(const nlohmann::json& j, const std::string& prefix,
+             std::map<std::string, std::string>& out) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
       Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
@@ -90,8 +184,9 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
   const std::vector<std::string> drifts =
       config->drifts.empty() ? std::vector<std::string>{""} : config->drifts;
   for (const auto& mission_name : config->missions) {
-    const std::filesystem::path mission =
-        std::filesystem::path(mission_name).is_absolute() ? std::filesystem::path(mission_name) : base / mission_name;
+    const std::filesystem::path mission = std::filesystem::path(mission_name).is_absolute()
+                                              ? std::filesystem::path(mission_name)
+                                              : base / mission_name;
     for (const auto& drift : drifts) {
       app::MissionOverrides check{.set = config->set};
       if (!drift.empty()) check.drift = drift;
@@ -107,8 +202,14 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
         job.seed = seed;
         job.id = loaded->config.name + "-" + job.drift + "-seed" + std::to_string(seed);
         job.run_dir = request.out / "runs" / job.id;
-        job.argv = {(ExecutableDir() / "glocal").string(), "run", mission.string(),
-                    "--seed", std::to_string(seed), "--out", job.run_dir.string(), "--no-progress"};
+        job.argv = {(ExecutableDir() / "glocal").string(),
+                    "run",
+                    mission.string(),
+                    "--seed",
+                    std::to_string(seed),
+                    "--out",
+                    job.run_dir.string(),
+                    "--no-progress"};
         if (!drift.empty()) job.argv.insert(job.argv.end(), {"--drift", drift});
         for (const auto& s : config->set) job.argv.insert(job.argv.end(), {"--set", s});
         if (config->single_process) job.argv.push_back("--single-process");
@@ -123,7 +224,8 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
   // Each concurrent job gets its own DDS domain so runs never see each other.
   const int base_domain = transport::DomainFromEnvironment();
   std::vector<int> free_domains;
-  for (int slot = 0; slot < request.jobs; ++slot) free_domains.push_back((base_domain + 1 + slot) % 233);
+  for (int slot = 0; slot < request.jobs; ++slot)
+    free_domains.push_back((base_domain + 1 + slot) % 233);
   size_t next = 0;
   size_t done = 0;
   std::vector<Job*> running;
@@ -155,7 +257,8 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
     }
     if (interrupted && running.empty()) break;
     while (auto reaped = ReapAny()) {
-      auto it = std::find_if(running.begin(), running.end(), [&](Job* j) { return j->pid == reaped->first; });
+      auto it = std::find_if(running.begin(), running.end(),
+                             [&](Job* j) { return j->pid == reaped->first; });
       if (it == running.end()) continue;
       (*it)->exit = reaped->second;
       spdlog::info("{}: {}", (*it)->id, reaped->second.ok() ? "ok" : reaped->second.Describe());
@@ -179,14 +282,16 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
       } catch (const nlohmann::json::exception&) {
       }
     }
-    nlohmann::json run = {{"id", job.id},
-                          {"mission_file", job.mission.string()},
-                          {"drift", job.drift},
-                          {"seed", job.seed},
-                          {"run_dir", job.run_dir.string()},
-                          {"exit", job.exit ? job.exit->Describe() : "not run"},
-                          {"result", summary.is_object() ? summary.value("result", "failed") : "not run"},
-                          {"summary", summary}};
+    nlohmann::json run = {
+        {"id", job.id},
+        {"mission", summary.is_object() ? summary.value("mission", "") : ""},
+        {"mission_file", job.mission.string()},
+        {"drift", job.drift},
+        {"seed", job.seed},
+        {"run_dir", job.run_dir.string()},
+        {"exit", job.exit ? job.exit->Describe() : "not run"},
+        {"result", summary.is_object() ? summary.value("result", "failed") : "not run"},
+        {"summary", summary}};
     runs.push_back(run);
     std::map<std::string, std::string> row;
     Flatten(run, "", row);
@@ -194,7 +299,10 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
     rows.push_back(std::move(row));
   }
   nlohmann::json groups = nlohmann::json::object();
-  for (const auto& run : runs) by_group[run["summary"].value("mission", run["id"].get<std::string>()) + "/" + run["drift"].get<std::string>()].push_back(&run);
+  for (const auto& run : runs)
+    by_group[run["summary"].value("mission", run["id"].get<std::string>()) + "/" +
+             run["drift"].get<std::string>()]
+        .push_back(&run);
   int failed = 0;
   for (const auto& [group, members] : by_group) {
     std::vector<double> wall, rtf;
@@ -212,12 +320,9 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
                      {"median_wall_s", Median(wall)},
                      {"median_realtime_factor", Median(rtf)}};
   }
-  const nlohmann::json experiment = {{"experiment", config->name},
-                                     {"file", request.file.string()},
-                                     {"jobs", request.jobs},
-                                     {"interrupted", interrupted},
-                                     {"groups", groups},
-                                     {"runs", runs}};
+  const nlohmann::json experiment = {{"experiment", config->name}, {"file", request.file.string()},
+                                     {"jobs", request.jobs},       {"interrupted", interrupted},
+                                     {"groups", groups},           {"runs", runs}};
   std::ofstream(request.out / "experiment.json") << experiment.dump(2) << "\n";
   std::ofstream csv(request.out / "runs.csv");
   bool first = true;
@@ -234,6 +339,13 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
       first = false;
     }
     csv << "\n";
+  }
+  const nlohmann::json table = MetricTable(*config, by_group);
+  std::ofstream(request.out / (config->table + ".json")) << table.dump(2) << "\n";
+  std::ofstream(request.out / (config->table + ".md")) << Markdown(*config, table);
+  spdlog::info("metric table: {}", (request.out / (config->table + ".md")).string());
+  if (!rows.empty() && std::filesystem::exists(jobs.front().run_dir / "timeseries.csv")) {
+    (void)DrawPlots("plot_experiment.py", request.out);
   }
   for (const auto& [group, g] : groups.items()) {
     spdlog::info("{}: {}/{} ok, median wall {:.2f} s, median {:.1f}x realtime", group,

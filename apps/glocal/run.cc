@@ -22,6 +22,7 @@
 #include "glocal/transport/topics.h"
 #include "glocal_msgs/evaluationPubSubTypes.h"
 #include "glocal_msgs/simPubSubTypes.h"
+#include "plots.h"
 #include "supervisor.h"
 
 namespace glocal::launcher {
@@ -249,7 +250,8 @@ std::string SuperviseProcesses(const app::Mission& mission, const std::filesyste
         }
         failure = p.config.component + " could not be restarted: " + pid.reason();
       } else {
-        failure = p.config.component + " " + reaped->second.Describe() + " (log: " + p.log.string() + ")";
+        failure =
+            p.config.component + " " + reaped->second.Describe() + " (log: " + p.log.string() + ")";
       }
       spdlog::error("ending the run: {}", failure);
       StopChildren(processes, SIGTERM);
@@ -342,9 +344,10 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
   {
     YAML::Emitter out;
     out << mission->Effective();
-    std::ofstream(run_dir / "config.yaml") << "# effective config of this run (mission " << request.mission_file.string()
-                                            << " + overrides + defaults)\n"
-                                            << out.c_str() << "\n";
+    std::ofstream(run_dir / "config.yaml")
+        << "# effective config of this run (mission " << request.mission_file.string()
+        << " + overrides + defaults)\n"
+        << out.c_str() << "\n";
   }
   spdlog::info("mission '{}' seed {} ({} components, {}, {}) -> {}", m.name, m.seed,
                m.processes.size(), request.single_process ? "one process" : "one process each",
@@ -388,7 +391,15 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
   const std::string result = interrupted ? "interrupted" : failure.empty() ? "ok" : "failed";
 
   const nlohmann::json& clock = components[m.ClockOwner()]["clock"];
-  const double sim_s = clock.is_object() ? clock.value("steps", 0.0) * m.clock.step_period_s : 0.0;
+  // Integer nanoseconds, as the clock counts: 2497 steps of 0.1 s are 249.7 s, not
+  // 249.70000000000002.
+  const double sim_s =
+      clock.is_object()
+          ? static_cast<double>(
+                clock.value("steps", uint64_t{0}) *
+                static_cast<uint64_t>(SimTime::FromSeconds(m.clock.step_period_s).nanoseconds())) /
+                1e9
+          : 0.0;
   const double run_wall = clock.is_object() ? clock.value("run_wall_s", 0.0) : 0.0;
   nlohmann::json process_json = nlohmann::json::array();
   for (const auto& p : processes) {
@@ -396,6 +407,17 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
                             {"command", p.argv},
                             {"restarts", p.restarts},
                             {"exits", p.exits}});
+  }
+  // Cost per component: CPU seconds per sim second (the share of a core it needs to keep up with
+  // real time) and peak resident memory.
+  nlohmann::json cpu = nlohmann::json::object();
+  nlohmann::json rss = nlohmann::json::object();
+  for (const auto& p : m.processes) {
+    const nlohmann::json& r = components[p.component]["resources"];
+    if (!r.is_object()) continue;
+    cpu[p.component] =
+        sim_s > 0.0 ? nlohmann::json(r.value("cpu_s", 0.0) / sim_s) : nlohmann::json();
+    rss[p.component] = r.value("peak_rss_mb", 0.0);
   }
   outcome.summary = {
       {"mission", m.name},
@@ -410,11 +432,26 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
       {"reason", failure},
       {"wall_s", wall_s},
       {"sim_s", sim_s},
+      {"sim_time_s", sim_s},
+      {"wall_time_s", wall_s},
       {"realtime_factor", run_wall > 0.0 ? sim_s / run_wall : 0.0},
+      {"end_reason", clock.is_object() ? clock.value("end_reason", std::string()) : std::string()},
+      {"ended_by", clock.is_object() ? clock.value("ended_by", std::string()) : std::string()},
+      {"cpu_core_fraction", cpu},
+      {"cpu_scope", request.single_process ? "thread" : "process"},
+      {"peak_rss_mb", rss},
       {"processes", process_json},
       {"stale_shm_removed", removed.size()},
       {"components", components},
   };
+  // The evaluator's metrics are the run's headline numbers: lift them to the top level.
+  for (const auto& p : m.processes) {
+    const nlohmann::json& metrics = components[p.component]["node"]["metrics"];
+    if (metrics.is_object()) outcome.summary.update(metrics);
+  }
+  if (std::filesystem::exists(run_dir / "timeseries.csv")) {
+    outcome.summary["plots"] = DrawPlots("plot_run.py", run_dir);
+  }
   std::ofstream(run_dir / "summary.json") << outcome.summary.dump(2) << "\n";
   if (result == "ok") {
     spdlog::info("run ok: {:.1f} s of sim time in {:.1f} s -> {}/summary.json", sim_s, wall_s,

@@ -1,5 +1,5 @@
 # Pure core: geometry, 4-DoF poses, time, Result, config declaration and validation.
-add_library(glocal_common src/time.cc src/transform.cc)
+add_library(glocal_common src/random.cc src/time.cc src/transform.cc)
 target_include_directories(glocal_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(glocal_common PUBLIC Eigen3::Eigen)
 glocal_target_options(glocal_common)

@@ -11,3 +11,16 @@ target_link_libraries(bench_transport PRIVATE benchmark::benchmark glocal_transp
 target_compile_definitions(bench_transport PRIVATE
   GLOCAL_BENCH_QOS_FILE="${CMAKE_SOURCE_DIR}/config/qos/bench.xml")
 glocal_target_options(bench_transport)
+
+# Lidar ray casting per scan: Embree packets vs single rays, box room and generated maze.
+# Run: build/tests/bench/bench_lidar --benchmark_repetitions=5 (quote the median)
+add_executable(bench_lidar bench_lidar.cc)
+target_link_libraries(bench_lidar PRIVATE benchmark::benchmark glocal_sensing)
+glocal_target_options(bench_lidar)
+
+# The drift levels' calibration tool (config/drift/README.md): Monte Carlo of the drift model
+# along a recorded trajectory. Run: build/tests/bench/drift_monte_carlo TRAJECTORY_CSV
+add_executable(drift_monte_carlo drift_monte_carlo.cc)
+target_link_libraries(drift_monte_carlo PRIVATE glocal_sensing glocal_common_io)
+target_compile_definitions(drift_monte_carlo PRIVATE GLOCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+glocal_target_options(drift_monte_carlo)

@@ -1,3 +1,7 @@
 glocal_test_subdirectory(common)
 glocal_test_subdirectory(transport)
 glocal_test_subdirectory(app)
+glocal_test_subdirectory(world)
+glocal_test_subdirectory(sensing)
+glocal_test_subdirectory(evaluation)
+glocal_test_subdirectory(planning)

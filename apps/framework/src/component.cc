@@ -1,12 +1,14 @@
 #include "glocal/app/component.h"
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <fstream>
 #include <iostream>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "glocal/transport/lockstep.h"
 #include "glocal/transport/shutdown.h"
@@ -31,6 +33,23 @@ transport::ClockOptions ClockOptionsOf(const MissionConfig& m) {
   o.start_timeout = Seconds(m.clock.start_timeout_s);
   o.step_timeout = Seconds(m.clock.step_timeout_s);
   return o;
+}
+
+double CpuSeconds(const rusage& u) {
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// CPU seconds and peak resident memory: of the process, or of the calling thread (CPU only;
+// memory is per process).
+nlohmann::json ResourceUsage(bool own_process) {
+  rusage u{};
+  getrusage(own_process ? RUSAGE_SELF : RUSAGE_THREAD, &u);
+  rusage process{};
+  getrusage(RUSAGE_SELF, &process);
+  return {{"scope", own_process ? "process" : "thread"},
+          {"cpu_s", CpuSeconds(u)},
+          {"peak_rss_mb", static_cast<double>(process.ru_maxrss) / 1024.0}};
 }
 
 void WriteJson(const std::filesystem::path& file, const nlohmann::json& json) {
@@ -112,7 +131,7 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
     const double wall = std::chrono::duration<double>(SteadyClock::now() - started).count();
     step_wall_total_s += wall;
     step_wall_max_s = std::max(step_wall_max_s, wall);
-    if (Status s = (*member)->FinishStep(**tick, ack_timeout); !s.ok()) {
+    if (Status s = (*member)->FinishStep(**tick, ack_timeout, (*node)->EndRunRequest()); !s.ok()) {
       status = s;
       break;
     }
@@ -121,6 +140,8 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
   if (!status.ok()) clock_stop.request_stop();
   if (clock_thread.joinable()) clock_thread.join();
   if (status.ok() && !clock_status.ok()) status = clock_status;
+  if (Status s = (*node)->Finish(); !s.ok() && status.ok())
+    status = Error{component + ": " + s.reason()};
 
   nlohmann::json summary = {
       {"component", component},
@@ -131,20 +152,22 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
       {"step_wall_s_total", step_wall_total_s},
       {"step_wall_ms_max", step_wall_max_s * 1e3},
       {"node", (*node)->Summary()},
+      {"resources", ResourceUsage(options.own_process)},
   };
   if (clock) {
     const auto stats = clock->stats();
-    summary["clock"] = {{"steps", stats.steps},
-                        {"start_wall_s", stats.start_wall_s},
-                        {"run_wall_s", stats.run_wall_s},
-                        {"late_steps", stats.late_steps}};
+    summary["clock"] = {{"steps", stats.steps},           {"start_wall_s", stats.start_wall_s},
+                        {"run_wall_s", stats.run_wall_s}, {"late_steps", stats.late_steps},
+                        {"end_reason", stats.end_reason}, {"ended_by", stats.ended_by}};
   }
   if (!options.run_dir.empty()) {
     WriteJson(options.run_dir / "components" / (component + ".json"), summary);
   }
-  // Endpoints before the participant: deleting every entity is what leaves /dev/shm clean.
-  member->reset();
+  // The node before the member: its readers return their zero-copy loans while the writers'
+  // processes still wait for this member to leave the clock (LockstepClock::Run). Endpoints
+  // before the participant: deleting every entity is what leaves /dev/shm clean.
   node->reset();
+  member->reset();
   clock.reset();
   participant->reset();
   return status;
@@ -189,7 +212,8 @@ int ComponentMain(const std::string& component, int argc, char** argv) {
   }
   spdlog::info("mission '{}' seed {} domain {}", mission->config.name, mission->config.seed,
                transport::DomainFromEnvironment());
-  Status status = RunComponent(*mission, component, RunOptions{.run_dir = run_dir}, stop.get_token());
+  Status status = RunComponent(
+      *mission, component, RunOptions{.run_dir = run_dir, .own_process = true}, stop.get_token());
   if (transport::StopSignal() != 0) {
     spdlog::info("stopped by signal {}", transport::StopSignal());
     return 128 + transport::StopSignal();

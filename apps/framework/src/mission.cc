@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <set>
 
 #include "glocal/app/component.h"
@@ -17,7 +18,8 @@ void MissionConfig::Validate(ConfigErrors& e) const {
   for (size_t i = 0; i < processes.size(); ++i) {
     if (!seen.insert(processes[i].component).second) {
       e.Add("processes[" + std::to_string(i) + "].component",
-            ConfigErrors::Describe(processes[i].component) + ": runs twice (one process per component)");
+            ConfigErrors::Describe(processes[i].component) +
+                ": runs twice (one process per component)");
     }
   }
   for (size_t i = 0; i < processes.size(); ++i) {
@@ -65,19 +67,56 @@ std::string KnownComponents() {
 }
 
 std::string KnownDriftLevels() {
-  std::string out = "none";
+  std::string out;
   const auto dir = transport::ConfigDir() / "drift";
   if (std::filesystem::is_directory(dir)) {
     std::set<std::string> levels;
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
       if (entry.path().extension() == ".yaml") levels.insert(entry.path().stem().string());
     }
-    for (const auto& l : levels) out += ", " + l;
+    for (const auto& l : levels) out += (out.empty() ? "" : ", ") + l;
+  }
+  return out.empty() ? "none found in " + dir.string() : out;
+}
+
+// `base` with `over` merged on top, maps recursively; `over` wins everywhere else.
+YAML::Node MergedUnder(const YAML::Node& base, const YAML::Node& over) {
+  if (!over.IsDefined() || over.IsNull()) return YAML::Clone(base);
+  if (!base.IsDefined() || !base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& entry : over) {
+    const std::string key = entry.first.as<std::string>();
+    out[key] = MergedUnder(base[key], entry.second);
   }
   return out;
 }
 
+// The `key:` map of a shared file (a world file holds `world:`, a drift file `drift:`).
+// Relative paths inside a world file are relative to that file.
+Result<YAML::Node> LoadSharedSection(const std::filesystem::path& file, const std::string& key) {
+  Result<YAML::Node> loaded = LoadYamlFile(file);
+  if (!loaded.ok()) return Error{loaded.reason()};
+  if (!loaded->IsMap() || !(*loaded)[key] || !(*loaded)[key].IsMap()) {
+    return Error{file.string() + ": expected a map under '" + key + "'"};
+  }
+  YAML::Node section = YAML::Clone((*loaded)[key]);
+  if (key == "world" && section["mesh"] && section["mesh"].IsScalar()) {
+    const std::filesystem::path mesh = section["mesh"].as<std::string>();
+    if (!mesh.empty() && mesh.is_relative()) {
+      section["mesh"] =
+          std::filesystem::absolute(file.parent_path() / mesh).lexically_normal().string();
+    }
+  }
+  return section;
+}
+
 }  // namespace
+
+std::filesystem::path DriftFile(const std::string& level) {
+  return transport::ConfigDir() / "drift" / (level + ".yaml");
+}
+
+namespace {}  // namespace
 
 Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOverrides& overrides,
                             const std::string& only) {
@@ -90,7 +129,8 @@ Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOver
   if (overrides.seed) root["seed"] = *overrides.seed;
   if (overrides.drift) root["drift"] = *overrides.drift;
   for (const auto& assignment : overrides.set) {
-    if (Status s = ApplyOverride(root, assignment); !s.ok()) errors.Add("--set " + assignment, s.reason());
+    if (Status s = ApplyOverride(root, assignment); !s.ok())
+      errors.Add("--set " + assignment, s.reason());
   }
 
   // `components` holds each component's own section; the mission struct does not know them.
@@ -105,6 +145,32 @@ Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOver
     errors.Add("components", "expected a map of component name -> config");
     sections = YAML::Node();
   }
+  // Shared sections, loaded once for every component that takes them.
+  std::map<std::string, YAML::Node> shared;
+  const std::string& drift = mission.config.drift;
+  if (!std::filesystem::exists(DriftFile(drift))) {
+    errors.Add("drift", "'" + drift + "': unknown drift level (known: " + KnownDriftLevels() + ")");
+  } else if (Result<YAML::Node> d = LoadSharedSection(DriftFile(drift), "drift"); d.ok()) {
+    shared["drift"] = *d;
+  } else {
+    errors.Add("drift", d.reason());
+  }
+  if (!mission.config.world.empty()) {
+    const std::string given = mission.config.world;
+    std::filesystem::path world = given;
+    if (world.is_relative())
+      world = std::filesystem::absolute(file.parent_path() / world).lexically_normal();
+    // Absolute from here on: the run folder's config.yaml is read from elsewhere.
+    mission.config.world = world.string();
+    if (!std::filesystem::exists(world)) {
+      errors.Add("world", "'" + given + "': no such file (" + world.string() + ")");
+    } else if (Result<YAML::Node> w = LoadSharedSection(world, "world"); w.ok()) {
+      shared["world"] = *w;
+    } else {
+      errors.Add("world", w.reason());
+    }
+  }
+
   std::set<std::string> running;
   for (size_t i = 0; i < mission.config.processes.size(); ++i) {
     const std::string& name = mission.config.processes[i].component;
@@ -118,7 +184,12 @@ Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOver
     }
     if (!only.empty() && name != only) continue;
     YAML::Node effective;
-    const YAML::Node section = sections && sections.IsMap() ? sections[name] : YAML::Node();
+    YAML::Node section = sections && sections.IsMap() ? YAML::Clone(sections[name]) : YAML::Node();
+    for (const auto& [key, value] : shared) {
+      if (!spec->defaults[key]) continue;
+      if (!section || section.IsNull()) section = YAML::Node(YAML::NodeType::Map);
+      if (section.IsMap()) section[key] = MergedUnder(value, section[key]);
+    }
     errors.Merge(spec->load(section, "components." + name, effective));
     mission.components[name] = effective;
   }
@@ -129,10 +200,6 @@ Result<Mission> LoadMission(const std::filesystem::path& file, const MissionOver
         errors.Add("components." + name, "no process runs component '" + name + "'");
       }
     }
-  }
-  const std::string& drift = mission.config.drift;
-  if (drift != "none" && !std::filesystem::exists(transport::ConfigDir() / "drift" / (drift + ".yaml"))) {
-    errors.Add("drift", "'" + drift + "': unknown drift level (known: " + KnownDriftLevels() + ")");
   }
   if (!errors.ok()) return Error{FormatConfigErrors("invalid mission " + file.string(), errors)};
   return mission;

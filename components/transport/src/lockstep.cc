@@ -69,8 +69,9 @@ std::string FindMismatch(const std::vector<std::pair<std::string, EndpointCount>
     const auto& c = counts[e.topic];
     const int needed = e.is_writer ? c.second : c.first;
     if (e.matched < needed) {
-      return owner + "'s " + (e.is_writer ? "writer" : "reader") + " on '" + e.topic + "' has matched " +
-             std::to_string(e.matched) + " of " + std::to_string(needed) + " peers";
+      return owner + "'s " + (e.is_writer ? "writer" : "reader") + " on '" + e.topic +
+             "' has matched " + std::to_string(e.matched) + " of " + std::to_string(needed) +
+             " peers";
     }
   }
   return {};
@@ -87,16 +88,26 @@ struct LockstepClock::Impl {
   std::unique_ptr<Subscriber<msg::MemberStatusPubSubType>> status;
   std::map<std::string, msg::MemberStatus> statuses;
   std::atomic<uint64_t> completed{0};
+  // Members that asked to end the run, with their reasons (std::map: a fixed order).
+  std::map<std::string, std::string> end_requests;
 
   explicit Impl(Participant& p) : participant(p) {}
 
-  Status Publish(uint64_t step, bool stop) {
+  void NoteEndRequest(const msg::StepDone& done) {
+    if (done.end_run())
+      end_requests.emplace(done.member().to_string(), done.end_reason().to_string());
+  }
+
+  Status Publish(uint64_t step, bool stop, const std::string& end_reason = {},
+                 const std::string& ended_by = {}) {
     msg::Clock tick;
     tick.step(step);
     tick.time(ToWire(options.step_period * static_cast<int64_t>(step)));
     tick.step_period(ToWire(options.step_period));
     tick.mode(options.lockstep ? msg::MODE_LOCKSTEP : msg::MODE_REALTIME);
     tick.stop(stop);
+    tick.end_reason(end_reason);
+    tick.ended_by(ended_by);
     return clock->Write(tick);
   }
 
@@ -144,6 +155,7 @@ struct LockstepClock::Impl {
     while (auto done = step_done->WaitTake(std::chrono::nanoseconds(0))) {
       uint64_t& last = last_done[done->member().to_string()];
       last = std::max(last, done->step() + 1);
+      NoteEndRequest(*done);
     }
     return std::all_of(options.members.begin(), options.members.end(),
                        [&](const std::string& m) { return last_done[m] > step; });
@@ -161,7 +173,10 @@ struct LockstepClock::Impl {
                      " s by: " + JoinNames(pending)};
       }
       auto done = step_done->WaitTake(kPollInterval);
-      if (done && done->step() == step) pending.erase(done->member().to_string());
+      if (done && done->step() == step) {
+        pending.erase(done->member().to_string());
+        NoteEndRequest(*done);
+      }
     }
     return Status::Ok();
   }
@@ -182,14 +197,15 @@ Result<std::unique_ptr<LockstepClock>> LockstepClock::Create(Participant& partic
   SubscriberOptions<msg::StepDonePubSubType> done_options;
   done_options.endpoint = InfraStream();
   done_options.queue_capacity = 1024;
-  auto done = Subscriber<msg::StepDonePubSubType>::Create(participant, kStepDoneTopic, done_options);
+  auto done =
+      Subscriber<msg::StepDonePubSubType>::Create(participant, kStepDoneTopic, done_options);
   if (!done.ok()) return Error{done.reason()};
   impl->step_done = std::move(done).value();
   SubscriberOptions<msg::MemberStatusPubSubType> status_options;
   status_options.endpoint = InfraState(64);
   status_options.queue_capacity = 256;
-  auto status =
-      Subscriber<msg::MemberStatusPubSubType>::Create(participant, kMemberStatusTopic, status_options);
+  auto status = Subscriber<msg::MemberStatusPubSubType>::Create(participant, kMemberStatusTopic,
+                                                                status_options);
   if (!status.ok()) return Error{status.reason()};
   impl->status = std::move(status).value();
   return std::unique_ptr<LockstepClock>(new LockstepClock(std::move(impl)));
@@ -207,11 +223,15 @@ Status LockstepClock::Run(std::stop_token stop) {
     spdlog::info("lockstep: {} members ready after {:.3f} s; {} ticks of {} ({})",
                  d.options.members.size(), stats_.start_wall_s, d.options.steps,
                  d.options.step_period.ToString(), d.options.lockstep ? "lockstep" : "realtime");
+    // A member's request to end the run takes effect after one more step, so that what every
+    // member published in the requesting step (a final status, the collision) is consumed.
+    std::optional<uint64_t> final_step;
+    std::map<std::string, std::string> requests;
     for (uint64_t step = 0; step < d.options.steps && !stop.stop_requested(); ++step) {
       if (!d.options.lockstep) {
-        const auto due = run_start + std::chrono::duration_cast<Clock::duration>(
-                                         d.options.step_period.ToDuration() * step /
-                                         d.options.realtime_factor);
+        const auto due =
+            run_start + std::chrono::duration_cast<Clock::duration>(
+                            d.options.step_period.ToDuration() * step / d.options.realtime_factor);
         std::this_thread::sleep_until(due);
       }
       if (Status s = d.Publish(step, false); !s.ok()) {
@@ -228,13 +248,37 @@ Status LockstepClock::Run(std::stop_token stop) {
       }
       d.completed.store(step + 1);
       ++stats_.steps;
+      if (!final_step && !d.end_requests.empty()) {
+        final_step = step + 1;
+        requests = d.end_requests;
+      }
+      if (final_step && step >= *final_step) break;
     }
+    // The first member in name order decides the reason when several ask in the same step.
+    if (!requests.empty()) {
+      stats_.ended_by = requests.begin()->first;
+      stats_.end_reason = requests.begin()->second;
+    }
+  }
+  if (stats_.end_reason.empty()) {
+    stats_.end_reason = stop.stop_requested() ? "stopped" : result.ok() ? "duration" : "failed";
   }
   stats_.run_wall_s = SecondsSince(run_start);
   // Always publish the stop tick so members leave their loops; keep it until they have it.
   const uint64_t last = d.completed.load();
-  if (Status s = d.Publish(last, true); !s.ok() && result.ok()) result = s;
+  if (Status s = d.Publish(last, true, stats_.end_reason, stats_.ended_by);
+      !s.ok() && result.ok()) {
+    result = s;
+  }
   (void)d.clock->WaitForAcknowledgments(std::chrono::seconds(2));
+  // Keep this process's writers alive until every other member has left (its clock reader is
+  // gone): a member returns the zero-copy loans it still holds while leaving, and Fast DDS 2.9
+  // crashes in return_loan when the sample's writer has already been deleted. The owner's own
+  // member is the one reader that stays.
+  const auto leave_deadline = Clock::now() + std::chrono::seconds(10);
+  while (d.clock->matched_readers() > 1 && Clock::now() < leave_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   return result;
 }
 
@@ -261,7 +305,8 @@ struct LockstepMember::Impl {
     s.endpoints().push_back(StatusOf(kStepDoneTopic, true, step_done->matched_readers()));
     for (const EndpointInfo& e : participant.Endpoints()) {
       if (!e.lockstep) continue;
-      if (s.endpoints().size() >= 64) return Error{"member " + name + " has more than 64 endpoints"};
+      if (s.endpoints().size() >= 64)
+        return Error{"member " + name + " has more than 64 endpoints"};
       s.endpoints().push_back(StatusOf(e.topic, e.is_writer, e.matched()));
     }
     return status->Write(s);
@@ -295,7 +340,8 @@ Result<std::unique_ptr<LockstepMember>> LockstepMember::Create(Participant& part
   auto clock = Subscriber<msg::ClockPubSubType>::Create(participant, kClockTopic, clock_options);
   if (!clock.ok()) return Error{clock.reason()};
   impl->clock = std::move(clock).value();
-  auto done = Publisher<msg::StepDonePubSubType>::Create(participant, kStepDoneTopic, InfraStream());
+  auto done =
+      Publisher<msg::StepDonePubSubType>::Create(participant, kStepDoneTopic, InfraStream());
   if (!done.ok()) return Error{done.reason()};
   impl->step_done = std::move(done).value();
   auto status = Publisher<msg::MemberStatusPubSubType>::Create(participant, kMemberStatusTopic,
@@ -344,7 +390,8 @@ Result<std::optional<Tick>> LockstepMember::NextTick(std::stop_token stop) {
   return std::optional<Tick>{};
 }
 
-Status LockstepMember::FinishStep(const Tick& tick, std::chrono::nanoseconds ack_timeout) {
+Status LockstepMember::FinishStep(const Tick& tick, std::chrono::nanoseconds ack_timeout,
+                                  const std::string& end_reason) {
   Impl& d = *impl_;
   if (tick.lockstep) {
     if (Status s = d.participant.WaitForAllAcknowledgments(ack_timeout); !s.ok()) {
@@ -354,6 +401,8 @@ Status LockstepMember::FinishStep(const Tick& tick, std::chrono::nanoseconds ack
   msg::StepDone done;
   done.member(d.name);
   done.step(tick.step);
+  done.end_run(!end_reason.empty());
+  done.end_reason(end_reason.substr(0, 255));
   return d.step_done->Write(done);
 }
 

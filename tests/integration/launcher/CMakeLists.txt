@@ -8,7 +8,7 @@ target_compile_definitions(integration_launcher PRIVATE
   GLOCAL_LAUNCHER="$<TARGET_FILE:glocal>"
   GLOCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   GLOCAL_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-add_dependencies(integration_launcher glocal glocal_relay_source glocal_relay_stage glocal_relay_sink)
+add_dependencies(integration_launcher glocal glocal_processes)
 glocal_target_options(integration_launcher)
 
 glocal_gtest_case(integration_launcher integration.launcher.sigkill_ends_run LauncherCrash.SigkilledStageEndsTheRunAndLeavesNoShm 183 600)

@@ -345,12 +345,12 @@ std::string FirstDifference(const std::string& generated, const std::string& com
 TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
   TempDir dir("compose");
   const auto generated =
-      RunLauncher({"compose", "config/missions/relay_chain.yaml"}, dir.path(), "compose", 120s);
+      RunLauncher({"compose", "config/missions/maze.yaml"}, dir.path(), "compose", 120s);
   ASSERT_EQ(generated.exit_code, 0) << generated.err;
   const fs::path committed_file = SourceDir() / "docker" / "compose.yaml";
   const std::string committed = ReadFile(committed_file);
   EXPECT_TRUE(generated.out == committed)
-      << "docker/compose.yaml is not what `glocal compose config/missions/relay_chain.yaml` prints "
+      << "docker/compose.yaml is not what `glocal compose config/missions/maze.yaml` prints "
          "(`make compose` regenerates it); "
       << FirstDifference(generated.out, committed);
 
@@ -368,8 +368,8 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
 
   // The launcher's own commands, from a dry run.
   const std::string x = (dir.path() / "X").string();
-  const auto dry = RunLauncher({"run", Mission("relay_chain"), "--dry-run", "--out", x}, dir.path(),
-                               "dry_run", 120s);
+  const auto dry =
+      RunLauncher({"run", Mission("maze"), "--dry-run", "--out", x}, dir.path(), "dry_run", 120s);
   ASSERT_EQ(dry.exit_code, 0) << dry.err;
   std::vector<std::vector<std::string>> launcher_commands;
   std::istringstream lines(dry.out);
@@ -378,7 +378,7 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
   }
   ASSERT_EQ(launcher_commands.size(), 3u) << dry.out;
   const std::string image_mission =
-      "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/relay_chain.yaml}";
+      "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}";
 
   for (const auto& [label, text] : {std::pair<std::string, std::string>{"generated", generated.out},
                                     std::pair<std::string, std::string>{"committed", committed}}) {
@@ -392,7 +392,7 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
       services.push_back(service.first.as<std::string>());
       commands.push_back(service.second["command"].as<std::vector<std::string>>());
     }
-    ASSERT_EQ(services, kComponents);
+    ASSERT_EQ(services, (std::vector<std::string>{"sensing", "planning", "evaluation"}));
     for (size_t i = 0; i < commands.size(); ++i) {
       std::vector<std::string> expected = launcher_commands[i];
       ASSERT_FALSE(expected.empty());

@@ -8,7 +8,7 @@ target_compile_definitions(integration_lockstep PRIVATE
   GLOCAL_LAUNCHER="$<TARGET_FILE:glocal>"
   GLOCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   GLOCAL_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-add_dependencies(integration_lockstep glocal glocal_relay_source glocal_relay_stage glocal_relay_sink)
+add_dependencies(integration_lockstep glocal glocal_processes)
 glocal_target_options(integration_lockstep)
 
 glocal_gtest_case(integration_lockstep integration.lockstep.layout_independent Lockstep.SameHashInProcessesAndInOneProcess 180 1200)

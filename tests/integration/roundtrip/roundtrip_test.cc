@@ -62,7 +62,9 @@ namespace rsm = sensor_msgs::msg::dds_;
 // ---- distinctive values: every field gets a different, exactly representable value --------
 
 double D(int s, int k) { return static_cast<double>(s) * 1000.0 + k + 0.125 * (k % 8) - 7.0; }
-float F(int s, int k) { return static_cast<float>(s) * 0.5f + static_cast<float>(k % 4096) * 0.25f - 3.0f; }
+float F(int s, int k) {
+  return static_cast<float>(s) * 0.5f + static_cast<float>(k % 4096) * 0.25f - 3.0f;
+}
 
 void Fill(gc::Time& m, int s) { m.nanoseconds(1'700'000'000'123'456'789LL + s); }
 void Fill(gc::Header& m, int s) {
@@ -99,10 +101,14 @@ void Fill(gm::sim::Clock& m, int s) {
   Fill(m.step_period(), s + 9);
   m.mode(gm::sim::MODE_REALTIME);
   m.stop(true);
+  m.end_reason("collision at step " + std::to_string(s) + std::string(200, 'r'));
+  m.ended_by("sensing_" + std::to_string(s));
 }
 void Fill(gm::sim::StepDone& m, int s) {
   m.member("sliding_window_" + std::to_string(s) + std::string(40, 'w'));  // 56+ of 64 chars
   m.step(987654321ULL + static_cast<uint64_t>(s));
+  m.end_run(true);
+  m.end_reason("route complete " + std::to_string(s));
 }
 void Fill(gm::sim::EndpointStatus& m, int s) {
   m.topic("glocal_msgs/window/tsdf_blocks/" + std::to_string(s));
@@ -143,7 +149,20 @@ void Fill(gm::sensing::LoopClosure& m, int s) {
   Fill(m.stamp_a(), s + 1);
   Fill(m.stamp_b(), s + 2);
   Fill(m.T_A_B(), s + 3);
-  for (size_t i = 0; i < m.information().size(); ++i) m.information()[i] = D(s, static_cast<int>(i) + 10);
+  for (size_t i = 0; i < m.information().size(); ++i)
+    m.information()[i] = D(s, static_cast<int>(i) + 10);
+}
+void Fill(gm::sensing::GroundTruth& m, int s) {
+  Fill(m.header(), s);
+  Fill(m.T_W_B(), s + 1);
+  Fill(m.T_O_B(), s + 2);
+  Fill(m.velocity_W(), s + 3);
+  m.collisions(static_cast<uint32_t>(5 + s));
+}
+void Fill(gm::sensing::ScanTruth& m, int s) {
+  Fill(m.header(), s);
+  m.scan_seq(0xfedcba9876543210ULL + static_cast<uint64_t>(s));
+  Fill(m.T_W_S(), s + 1);
 }
 
 template <class Batch>
@@ -169,7 +188,8 @@ void Fill(gm::mapping::TsdfBlockBatch& m, int s) {
 }
 void Fill(gm::mapping::EsdfBlockBatch& m, int s) {
   FillBatchCommon(m, s);
-  for (size_t v = 0; v < m.observed().size(); ++v) m.observed()[v] = static_cast<uint8_t>((v * 7 + static_cast<size_t>(s)) % 251);
+  for (size_t v = 0; v < m.observed().size(); ++v)
+    m.observed()[v] = static_cast<uint8_t>((v * 7 + static_cast<size_t>(s)) % 251);
 }
 void Fill(gm::mapping::Submap& m, int s) {
   Fill(m.header(), s);
@@ -290,7 +310,8 @@ void Fill(rg::PoseStamped_& m, int s) {
 }
 void Fill(rg::PoseWithCovariance_& m, int s) {
   Fill(m.pose(), s);
-  for (size_t i = 0; i < m.covariance().size(); ++i) m.covariance()[i] = D(s, 40 + static_cast<int>(i));
+  for (size_t i = 0; i < m.covariance().size(); ++i)
+    m.covariance()[i] = D(s, 40 + static_cast<int>(i));
 }
 void Fill(rg::Twist_& m, int s) {
   Fill(m.linear(), s);
@@ -298,7 +319,8 @@ void Fill(rg::Twist_& m, int s) {
 }
 void Fill(rg::TwistWithCovariance_& m, int s) {
   Fill(m.twist(), s);
-  for (size_t i = 0; i < m.covariance().size(); ++i) m.covariance()[i] = -D(s, 80 + static_cast<int>(i));
+  for (size_t i = 0; i < m.covariance().size(); ++i)
+    m.covariance()[i] = -D(s, 80 + static_cast<int>(i));
 }
 void Fill(rn::Odometry_& m, int s) {
   Fill(m.header(), s);
@@ -333,53 +355,58 @@ void Fill(rsm::PointCloud2_& m, int s) {
   m.point_step(16);
   m.row_step(16000);
   m.data().resize(32000);
-  for (size_t i = 0; i < m.data().size(); ++i) m.data()[i] = static_cast<uint8_t>((i * 31 + static_cast<size_t>(s)) % 256);
+  for (size_t i = 0; i < m.data().size(); ++i)
+    m.data()[i] = static_cast<uint8_t>((i * 31 + static_cast<size_t>(s)) % 256);
   m.is_dense(true);
 }
 
 // ---- the type list ----------------------------------------------------------------------
 
 // X(PubSubType, idl file, IDL struct name, large)
-#define GLOCAL_ROUNDTRIP_TYPES(X)                                                  \
-  X(gc::TimePubSubType, "glocal_msgs/common.idl", "Time", false)                        \
-  X(gc::HeaderPubSubType, "glocal_msgs/common.idl", "Header", false)                    \
-  X(gc::Vector3PubSubType, "glocal_msgs/common.idl", "Vector3", false)                  \
-  X(gc::QuaternionPubSubType, "glocal_msgs/common.idl", "Quaternion", false)            \
-  X(gc::Pose3PubSubType, "glocal_msgs/common.idl", "Pose3", false)                      \
-  X(gc::Pose4DofPubSubType, "glocal_msgs/common.idl", "Pose4Dof", false)                \
-  X(gm::sim::ClockPubSubType, "glocal_msgs/sim.idl", "Clock", false)                    \
-  X(gm::sim::StepDonePubSubType, "glocal_msgs/sim.idl", "StepDone", false)              \
-  X(gm::sim::EndpointStatusPubSubType, "glocal_msgs/sim.idl", "EndpointStatus", false)  \
-  X(gm::sim::MemberStatusPubSubType, "glocal_msgs/sim.idl", "MemberStatus", false)      \
-  X(gm::sensing::LidarScanPubSubType, "glocal_msgs/sensing.idl", "LidarScan", true)     \
-  X(gm::sensing::CollisionPubSubType, "glocal_msgs/sensing.idl", "Collision", false)    \
-  X(gm::sensing::LoopClosurePubSubType, "glocal_msgs/sensing.idl", "LoopClosure", false) \
-  X(gm::mapping::TsdfBlockBatchPubSubType, "glocal_msgs/mapping.idl", "TsdfBlockBatch", true) \
-  X(gm::mapping::EsdfBlockBatchPubSubType, "glocal_msgs/mapping.idl", "EsdfBlockBatch", true) \
-  X(gm::mapping::SubmapPubSubType, "glocal_msgs/mapping.idl", "Submap", false)          \
-  X(gm::submaps::SubmapPosePubSubType, "glocal_msgs/submaps.idl", "SubmapPose", false)  \
-  X(gm::submaps::SubmapPosesPubSubType, "glocal_msgs/submaps.idl", "SubmapPoses", false) \
-  X(gm::frontiers::AnchoredPointPubSubType, "glocal_msgs/frontiers.idl", "AnchoredPoint", false) \
-  X(gm::frontiers::FrontierPubSubType, "glocal_msgs/frontiers.idl", "Frontier", false)  \
-  X(gm::frontiers::FrontierSetPubSubType, "glocal_msgs/frontiers.idl", "FrontierSet", false) \
-  X(gm::frontiers::GlobalPathRequestPubSubType, "glocal_msgs/frontiers.idl", "GlobalPathRequest", false) \
-  X(gm::frontiers::GlobalPathResponsePubSubType, "glocal_msgs/frontiers.idl", "GlobalPathResponse", false) \
-  X(gm::planning::CommandPubSubType, "glocal_msgs/planning.idl", "Command", false)      \
-  X(gm::planning::StatusPubSubType, "glocal_msgs/planning.idl", "Status", false)        \
-  X(gm::evaluation::ProgressPubSubType, "glocal_msgs/evaluation.idl", "Progress", false) \
-  X(rb::Time_PubSubType, "ros/builtin_interfaces.idl", "Time_", false)             \
-  X(rs::Header_PubSubType, "ros/std_msgs.idl", "Header_", false)                   \
-  X(rg::Point_PubSubType, "ros/geometry_msgs.idl", "Point_", false)                \
-  X(rg::Vector3_PubSubType, "ros/geometry_msgs.idl", "Vector3_", false)            \
-  X(rg::Quaternion_PubSubType, "ros/geometry_msgs.idl", "Quaternion_", false)      \
-  X(rg::Pose_PubSubType, "ros/geometry_msgs.idl", "Pose_", false)                  \
-  X(rg::PoseStamped_PubSubType, "ros/geometry_msgs.idl", "PoseStamped_", false)    \
-  X(rg::PoseWithCovariance_PubSubType, "ros/geometry_msgs.idl", "PoseWithCovariance_", false) \
-  X(rg::Twist_PubSubType, "ros/geometry_msgs.idl", "Twist_", false)                \
-  X(rg::TwistWithCovariance_PubSubType, "ros/geometry_msgs.idl", "TwistWithCovariance_", false) \
-  X(rn::Odometry_PubSubType, "ros/nav_msgs.idl", "Odometry_", false)               \
-  X(rn::Path_PubSubType, "ros/nav_msgs.idl", "Path_", false)                       \
-  X(rsm::PointField_PubSubType, "ros/sensor_msgs.idl", "PointField_", false)       \
+#define GLOCAL_ROUNDTRIP_TYPES(X)                                                                 \
+  X(gc::TimePubSubType, "glocal_msgs/common.idl", "Time", false)                                  \
+  X(gc::HeaderPubSubType, "glocal_msgs/common.idl", "Header", false)                              \
+  X(gc::Vector3PubSubType, "glocal_msgs/common.idl", "Vector3", false)                            \
+  X(gc::QuaternionPubSubType, "glocal_msgs/common.idl", "Quaternion", false)                      \
+  X(gc::Pose3PubSubType, "glocal_msgs/common.idl", "Pose3", false)                                \
+  X(gc::Pose4DofPubSubType, "glocal_msgs/common.idl", "Pose4Dof", false)                          \
+  X(gm::sim::ClockPubSubType, "glocal_msgs/sim.idl", "Clock", false)                              \
+  X(gm::sim::StepDonePubSubType, "glocal_msgs/sim.idl", "StepDone", false)                        \
+  X(gm::sim::EndpointStatusPubSubType, "glocal_msgs/sim.idl", "EndpointStatus", false)            \
+  X(gm::sim::MemberStatusPubSubType, "glocal_msgs/sim.idl", "MemberStatus", false)                \
+  X(gm::sensing::LidarScanPubSubType, "glocal_msgs/sensing.idl", "LidarScan", true)               \
+  X(gm::sensing::CollisionPubSubType, "glocal_msgs/sensing.idl", "Collision", false)              \
+  X(gm::sensing::LoopClosurePubSubType, "glocal_msgs/sensing.idl", "LoopClosure", false)          \
+  X(gm::sensing::GroundTruthPubSubType, "glocal_msgs/sensing.idl", "GroundTruth", false)          \
+  X(gm::sensing::ScanTruthPubSubType, "glocal_msgs/sensing.idl", "ScanTruth", false)              \
+  X(gm::mapping::TsdfBlockBatchPubSubType, "glocal_msgs/mapping.idl", "TsdfBlockBatch", true)     \
+  X(gm::mapping::EsdfBlockBatchPubSubType, "glocal_msgs/mapping.idl", "EsdfBlockBatch", true)     \
+  X(gm::mapping::SubmapPubSubType, "glocal_msgs/mapping.idl", "Submap", false)                    \
+  X(gm::submaps::SubmapPosePubSubType, "glocal_msgs/submaps.idl", "SubmapPose", false)            \
+  X(gm::submaps::SubmapPosesPubSubType, "glocal_msgs/submaps.idl", "SubmapPoses", false)          \
+  X(gm::frontiers::AnchoredPointPubSubType, "glocal_msgs/frontiers.idl", "AnchoredPoint", false)  \
+  X(gm::frontiers::FrontierPubSubType, "glocal_msgs/frontiers.idl", "Frontier", false)            \
+  X(gm::frontiers::FrontierSetPubSubType, "glocal_msgs/frontiers.idl", "FrontierSet", false)      \
+  X(gm::frontiers::GlobalPathRequestPubSubType, "glocal_msgs/frontiers.idl", "GlobalPathRequest", \
+    false)                                                                                        \
+  X(gm::frontiers::GlobalPathResponsePubSubType, "glocal_msgs/frontiers.idl",                     \
+    "GlobalPathResponse", false)                                                                  \
+  X(gm::planning::CommandPubSubType, "glocal_msgs/planning.idl", "Command", false)                \
+  X(gm::planning::StatusPubSubType, "glocal_msgs/planning.idl", "Status", false)                  \
+  X(gm::evaluation::ProgressPubSubType, "glocal_msgs/evaluation.idl", "Progress", false)          \
+  X(rb::Time_PubSubType, "ros/builtin_interfaces.idl", "Time_", false)                            \
+  X(rs::Header_PubSubType, "ros/std_msgs.idl", "Header_", false)                                  \
+  X(rg::Point_PubSubType, "ros/geometry_msgs.idl", "Point_", false)                               \
+  X(rg::Vector3_PubSubType, "ros/geometry_msgs.idl", "Vector3_", false)                           \
+  X(rg::Quaternion_PubSubType, "ros/geometry_msgs.idl", "Quaternion_", false)                     \
+  X(rg::Pose_PubSubType, "ros/geometry_msgs.idl", "Pose_", false)                                 \
+  X(rg::PoseStamped_PubSubType, "ros/geometry_msgs.idl", "PoseStamped_", false)                   \
+  X(rg::PoseWithCovariance_PubSubType, "ros/geometry_msgs.idl", "PoseWithCovariance_", false)     \
+  X(rg::Twist_PubSubType, "ros/geometry_msgs.idl", "Twist_", false)                               \
+  X(rg::TwistWithCovariance_PubSubType, "ros/geometry_msgs.idl", "TwistWithCovariance_", false)   \
+  X(rn::Odometry_PubSubType, "ros/nav_msgs.idl", "Odometry_", false)                              \
+  X(rn::Path_PubSubType, "ros/nav_msgs.idl", "Path_", false)                                      \
+  X(rsm::PointField_PubSubType, "ros/sensor_msgs.idl", "PointField_", false)                      \
   X(rsm::PointCloud2_PubSubType, "ros/sensor_msgs.idl", "PointCloud2_", false)
 
 std::string TopicOf(const std::string& idl, const std::string& type) {
@@ -420,8 +447,8 @@ class Echo final : public EchoBase {
     auto sub = Subscriber<PubSubT>::Create(p, topic, ReaderOptions<PubSubT>(large));
     auto pub = Publisher<PubSubT>::Create(p, topic + "/echo", StreamOptions(large));
     if (!sub.ok() || !pub.ok()) {
-      std::cerr << "echo: cannot create endpoints for " << topic << ": " << sub.reason() << pub.reason()
-                << std::endl;
+      std::cerr << "echo: cannot create endpoints for " << topic << ": " << sub.reason()
+                << pub.reason() << std::endl;
       std::exit(3);
     }
     e->pub_ = std::move(pub).value();
@@ -492,7 +519,8 @@ void RunRoundTrip(Participant& participant, const Case& c) {
   const std::string topic = TopicOf(c.idl, c.type);
   auto pub = Publisher<PubSubT>::Create(participant, topic, StreamOptions(c.large));
   ASSERT_TRUE(pub.ok()) << pub.reason();
-  auto sub = Subscriber<PubSubT>::Create(participant, topic + "/echo", ReaderOptions<PubSubT>(c.large));
+  auto sub =
+      Subscriber<PubSubT>::Create(participant, topic + "/echo", ReaderOptions<PubSubT>(c.large));
   ASSERT_TRUE(sub.ok()) << sub.reason();
 
   auto sent = std::make_unique<Message>();  // big ones must live on the heap
@@ -525,7 +553,8 @@ void RunRoundTrip(Participant& participant, const Case& c) {
   ASSERT_FALSE(echoes.empty()) << topic << ": no echo after " << attempts << " attempt(s)";
   EXPECT_TRUE(*echoes.front() == *sent) << topic << ": the echo differs from the sample sent";
   // Duplicate echoes of resends must be equal too.
-  for (size_t i = 1; i < echoes.size(); ++i) EXPECT_TRUE(*echoes[i] == *sent) << topic << ": echo " << i;
+  for (size_t i = 1; i < echoes.size(); ++i)
+    EXPECT_TRUE(*echoes[i] == *sent) << topic << ": echo " << i;
   const QueueStats stats = (*sub)->stats();
   EXPECT_EQ(stats.dropped_invalid, 0u);
   sub->reset();
@@ -535,7 +564,8 @@ void RunRoundTrip(Participant& participant, const Case& c) {
 std::vector<Case> AllCases() {
   std::vector<Case> cases;
 #define GLOCAL_ROUNDTRIP_CASE(T, IDL, NAME, LARGE) \
-  cases.push_back(Case{IDL, NAME, LARGE, [](Participant& p, const Case& c) { RunRoundTrip<T>(p, c); }});
+  cases.push_back(                                 \
+      Case{IDL, NAME, LARGE, [](Participant& p, const Case& c) { RunRoundTrip<T>(p, c); }});
   GLOCAL_ROUNDTRIP_TYPES(GLOCAL_ROUNDTRIP_CASE)
 #undef GLOCAL_ROUNDTRIP_CASE
   return cases;
@@ -588,8 +618,9 @@ TEST_P(RoundTrip, EchoEqualsSample) {
 
 INSTANTIATE_TEST_SUITE_P(AllWireTypes, RoundTrip, ::testing::ValuesIn(AllCases()),
                          [](const ::testing::TestParamInfo<Case>& param_info) {
-                           std::string name = param_info.param.idl.substr(0, param_info.param.idl.find('/')) + "_" +
-                                              param_info.param.type;
+                           std::string name =
+                               param_info.param.idl.substr(0, param_info.param.idl.find('/')) +
+                               "_" + param_info.param.type;
                            for (char& ch : name) {
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            }
@@ -614,9 +645,11 @@ TEST(RoundTripCoverage, EveryIdlStructIsCovered) {
       std::ifstream in(entry.path());
       std::stringstream text;
       text << in.rdbuf();
-      const std::string idl = (sub == "ros" ? "ros/" : "glocal_msgs/") + entry.path().filename().string();
+      const std::string idl =
+          (sub == "ros" ? "ros/" : "glocal_msgs/") + entry.path().filename().string();
       const std::string s = text.str();
-      for (auto it = std::sregex_iterator(s.begin(), s.end(), struct_re); it != std::sregex_iterator(); ++it) {
+      for (auto it = std::sregex_iterator(s.begin(), s.end(), struct_re);
+           it != std::sregex_iterator(); ++it) {
         ++found;
         EXPECT_TRUE(covered.count(idl + ":" + (*it)[1].str()) == 1)
             << idl << " struct " << (*it)[1].str() << " has no round trip in roundtrip_test.cc";

@@ -24,22 +24,32 @@ struct ComponentSpec {
   std::function<Result<std::unique_ptr<transport::Node>>(const YAML::Node& section,
                                                          transport::NodeContext& context)>
       make;
+  YAML::Node defaults;  // the config's defaults (which shared sections it takes, for one)
 };
 
 template <ConfigStruct Config>
-ComponentSpec DefineComponent(
-    std::string name,
-    Result<std::unique_ptr<transport::Node>> (*make)(const Config&, transport::NodeContext&)) {
+ComponentSpec DefineComponent(std::string name, Result<std::unique_ptr<transport::Node>> (*make)(
+                                                    const Config&, transport::NodeContext&)) {
   ComponentSpec spec;
   spec.name = std::move(name);
+  spec.defaults = ConfigToYaml(Config{});
   spec.load = [](const YAML::Node& section, const std::string& path, YAML::Node& effective) {
     Config config;
     ConfigErrors errors = LoadConfigInto(section, config, path);
+    // Checks that need files or computation (a mesh to load, a start pose to test), so that a
+    // bad world stops the launcher before any process starts.
+    if constexpr (requires(const Config& c) {
+                    { c.Preflight() } -> std::same_as<Status>;
+                  }) {
+      if (errors.ok()) {
+        if (Status s = config.Preflight(); !s.ok()) errors.Add(path, s.reason());
+      }
+    }
     if (errors.ok()) effective = ConfigToYaml(config);
     return errors;
   };
-  spec.make = [make](const YAML::Node& section, transport::NodeContext& context)
-      -> Result<std::unique_ptr<transport::Node>> {
+  spec.make = [make](const YAML::Node& section,
+                     transport::NodeContext& context) -> Result<std::unique_ptr<transport::Node>> {
     Result<Config> config = ConfigFromYaml<Config>(section);
     if (!config.ok()) return Error{config.reason()};
     return make(*config, context);
@@ -54,6 +64,9 @@ const ComponentSpec* FindComponent(const std::string& name);
 // Where a component's process keeps its files and how it reports.
 struct RunOptions {
   std::filesystem::path run_dir;  // empty: write nothing
+  // The component has the process to itself: its CPU time and peak memory are the process's
+  // (DDS threads included). Otherwise only its own thread's CPU time is known.
+  bool own_process = false;
 };
 
 // Runs one component of the mission in the calling thread until the clock stops, `stop` is

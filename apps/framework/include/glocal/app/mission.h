@@ -32,7 +32,8 @@ struct ClockConfig {
     v("owner", owner, "component that runs the clock (default: the first process)");
     v("start_timeout_s", start_timeout_s, "wall time allowed for every member to appear");
     v("step_timeout_s", step_timeout_s, "wall time allowed for one lockstep step");
-    v("ack_timeout_s", ack_timeout_s, "wall time a member waits for its outputs to be acknowledged");
+    v("ack_timeout_s", ack_timeout_s,
+      "wall time a member waits for its outputs to be acknowledged");
   }
   void Validate(ConfigErrors& e) const {
     e.CheckOneOf("mode", mode, {"lockstep", "realtime"});
@@ -73,6 +74,7 @@ struct MissionConfig {
   std::string description;
   uint64_t seed = 1;
   std::string drift = "none";
+  std::string world;  // world file; empty: the mission has no simulated world
   ClockConfig clock;
   std::vector<ProcessConfig> processes;
 
@@ -81,7 +83,8 @@ struct MissionConfig {
     v("name", name, "mission name (run folders and summaries)");
     v("description", description, "what the mission shows");
     v("seed", seed, "seed of every random stream in the run");
-    v("drift", drift, "odometry drift level: none or a file config/drift/<level>.yaml");
+    v("drift", drift, "odometry drift level: a file config/drift/<level>.yaml (none, light, ...)");
+    v("world", world, "world file (relative to the mission file); empty: no world");
     v("clock", clock, "simulation clock");
     v("processes", processes, "the processes of the graph, one per component");
   }
@@ -94,6 +97,10 @@ struct MissionConfig {
 };
 
 // A loaded, validated mission with every component section filled with its defaults.
+//
+// Shared sections: the mission's world file (`world:`) and drift level (`drift:`) are each
+// loaded once and given to every component whose config has a `world` / `drift` field, merged
+// under whatever that component's own section sets explicitly.
 struct Mission {
   MissionConfig config;
   YAML::Node components;  // component name -> its effective config
@@ -109,6 +116,9 @@ struct MissionOverrides {
   std::optional<uint64_t> seed = {};
   std::optional<std::string> drift = {};
 };
+
+// The file of a drift level: config/drift/<level>.yaml.
+std::filesystem::path DriftFile(const std::string& level);
 
 // Loads, overrides and strictly validates a mission and the config sections of the components
 // it runs (`only`: check just that component's section, as a single component process does).

@@ -43,7 +43,9 @@ struct ProbeVisitor {
 }  // namespace config_detail
 
 template <class T>
-concept ConfigStruct = requires(T& t, config_detail::ProbeVisitor& v) { t.VisitFields(v); };
+concept ConfigStruct = requires(T& t, config_detail::ProbeVisitor& v) {
+  t.VisitFields(v);
+};
 
 template <class T>
 struct IsStdVector : std::false_type {};
@@ -108,7 +110,15 @@ class ConfigErrors {
   template <class T>
   static std::string Describe(const T& value) {
     if constexpr (std::is_same_v<T, std::string> || std::is_convertible_v<T, std::string_view>) {
-      return "'" + std::string(value) + "'";
+      // Appended rather than "'" + value + "'": GCC 12 -O3 flags the latter (-Wrestrict, a
+      // false positive in char_traits).
+      const std::string_view text(value);
+      std::string quoted;
+      quoted.reserve(text.size() + 2);
+      quoted.push_back('\'');
+      quoted.append(text);
+      quoted.push_back('\'');
+      return quoted;
     } else if constexpr (std::is_same_v<T, bool>) {
       return value ? "true" : "false";
     } else if constexpr (IsStdVector<T>::value) {

@@ -40,22 +40,26 @@ struct ClockOptions {
   std::vector<std::string> members;  // every member that must report each step
   bool lockstep = true;              // false: realtime, paced by the wall clock
   SimTime step_period = SimTime::FromSeconds(0.1);
-  double realtime_factor = 1.0;      // realtime only: sim seconds per wall second
-  uint64_t steps = 100;              // ticks 0..steps-1, then stop
+  double realtime_factor = 1.0;  // realtime only: sim seconds per wall second
+  uint64_t steps = 100;          // ticks 0..steps-1, then stop
   std::chrono::nanoseconds start_timeout = std::chrono::seconds(60);
   std::chrono::nanoseconds step_timeout = std::chrono::seconds(60);
 };
 
 struct ClockStats {
   uint64_t steps = 0;
-  double start_wall_s = 0.0;    // handshake
-  double run_wall_s = 0.0;      // first tick to stop
-  uint64_t late_steps = 0;      // realtime: ticks at which some member had not finished the previous one
+  double start_wall_s = 0.0;  // handshake
+  double run_wall_s = 0.0;    // first tick to stop
+  uint64_t late_steps =
+      0;                   // realtime: ticks at which some member had not finished the previous one
+  std::string end_reason;  // "duration", "stopped", "failed", or the reason a member gave
+  std::string ended_by;    // the member that ended the run early (empty: none)
 };
 
 class LockstepClock {
  public:
-  static Result<std::unique_ptr<LockstepClock>> Create(Participant& participant, ClockOptions options);
+  static Result<std::unique_ptr<LockstepClock>> Create(Participant& participant,
+                                                       ClockOptions options);
   ~LockstepClock();
 
   // Handshake, then ticks until `steps` ticks are done or stop is requested; always ends by
@@ -75,7 +79,8 @@ class LockstepClock {
 
 class LockstepMember {
  public:
-  static Result<std::unique_ptr<LockstepMember>> Create(Participant& participant, std::string member);
+  static Result<std::unique_ptr<LockstepMember>> Create(Participant& participant,
+                                                        std::string member);
   ~LockstepMember();
 
   // Announces this member's endpoints until the clock starts, then returns the next tick.
@@ -83,8 +88,10 @@ class LockstepMember {
   // publisher disappeared.
   Result<std::optional<Tick>> NextTick(std::stop_token stop);
   // Lockstep ticks: waits until every lockstep writer's samples are acknowledged, then reports
-  // StepDone. Realtime ticks: reports at once.
-  Status FinishStep(const Tick& tick, std::chrono::nanoseconds ack_timeout);
+  // StepDone. Realtime ticks: reports at once. A non-empty end_reason asks the clock to end the
+  // run after this step (collision, mission finished); every member still completes the step.
+  Status FinishStep(const Tick& tick, std::chrono::nanoseconds ack_timeout,
+                    const std::string& end_reason = {});
 
   const std::string& name() const;
   uint64_t ticks_skipped() const;  // realtime: ticks superseded before they were processed

@@ -7,10 +7,14 @@ namespace glocal::topics {
 // sim (lockstep barrier): see lockstep.h.
 
 // sensing
-inline constexpr char kLidarScan[] = "glocal/sensing/lidar_scan";          // glocal_msgs::sensing::LidarScan
-inline constexpr char kLidarPoints[] = "rt/glocal/lidar/points";          // sensor_msgs/PointCloud2 view
-inline constexpr char kOdometry[] = "rt/glocal/odometry";                 // nav_msgs/Odometry
-inline constexpr char kGroundTruthPose[] = "rt/glocal/ground_truth/pose";  // geometry_msgs/PoseStamped
+inline constexpr char kLidarScan[] =
+    "glocal/sensing/lidar_scan";                                  // glocal_msgs::sensing::LidarScan
+inline constexpr char kLidarPoints[] = "rt/glocal/lidar/points";  // sensor_msgs/PointCloud2 view
+inline constexpr char kOdometry[] = "rt/glocal/odometry";         // nav_msgs/Odometry
+inline constexpr char kRoute[] = "rt/glocal/sensing/route";       // nav_msgs/Path, odometry frame
+// Ground truth: for the evaluation only, no other component may subscribe.
+inline constexpr char kGroundTruth[] = "glocal/sensing/ground_truth";  // GroundTruth, every tick
+inline constexpr char kScanTruth[] = "glocal/sensing/scan_truth";      // ScanTruth, every scan
 inline constexpr char kCollision[] = "glocal/sensing/collision";
 inline constexpr char kLoopClosure[] = "glocal/sensing/loop_closure";
 

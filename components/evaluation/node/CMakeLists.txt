@@ -1,0 +1,4 @@
+add_library(glocal_evaluation_node src/evaluation_node.cc)
+target_include_directories(glocal_evaluation_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(glocal_evaluation_node PUBLIC glocal_evaluation glocal_transport)
+glocal_target_options(glocal_evaluation_node)

@@ -1,0 +1,4 @@
+add_library(glocal_sensing_node src/sensing_node.cc)
+target_include_directories(glocal_sensing_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(glocal_sensing_node PUBLIC glocal_sensing glocal_transport)
+glocal_target_options(glocal_sensing_node)

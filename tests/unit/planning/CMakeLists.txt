@@ -1,0 +1,4 @@
+add_executable(unit_planning route_planner_test.cc)
+target_link_libraries(unit_planning PRIVATE glocal_planning GTest::gtest_main)
+glocal_target_options(unit_planning)
+gtest_discover_tests(unit_planning)
