@@ -18,16 +18,10 @@ void SensingConfig::Validate(ConfigErrors& e) const {
           "num_beams x points_per_revolution must fit a LidarScan (65536 points)");
 }
 
+// The same checks the simulator makes when it starts, so the launcher and the process agree.
 Status SensingConfig::Preflight() const {
-  auto built = world::BuildWorld(world);
-  if (!built.ok()) return Error{"world: " + built.reason()};
-  const double clearance = built->mesh.DistanceTo(built->start.position());
-  if (clearance <= vehicle.radius_m) {
-    return Error{"world: the vehicle (radius " + std::to_string(vehicle.radius_m) +
-                 " m) touches the mesh at the start pose (" + std::to_string(clearance) +
-                 " m from the surface)"};
-  }
-  return Status::Ok();
+  auto simulator = Simulator::Create(*this, 1);
+  return simulator.ok() ? Status::Ok() : Status(Error{simulator.reason()});
 }
 
 Result<std::unique_ptr<Simulator>> Simulator::Create(const SensingConfig& config, uint64_t seed) {

@@ -375,6 +375,13 @@ inline std::vector<std::string> ShmLeftovers(const std::set<std::string>& before
   return left;
 }
 
+// Expects every needle in text (error messages name what was wrong).
+inline void ExpectMentions(const std::string& text, const std::vector<std::string>& needles) {
+  for (const auto& n : needles) {
+    EXPECT_NE(text.find(n), std::string::npos) << "no '" << n << "' in:\n" << text;
+  }
+}
+
 inline std::string Join(const std::vector<std::string>& v, const std::string& sep = "\n  ") {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : sep) + x;

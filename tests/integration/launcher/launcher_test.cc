@@ -170,11 +170,6 @@ TEST(LauncherInterrupt, SigintStopsEveryComponentAndLeavesNoShm) {
 
 // ----------------------------------------------------------------------------------------
 
-void ExpectMentions(const std::string& text, const std::vector<std::string>& needles) {
-  for (const auto& n : needles)
-    EXPECT_NE(text.find(n), std::string::npos) << "no '" << n << "' in:\n" << text;
-}
-
 TEST(LauncherBadConfig, ListsEveryErrorWithItsKeyPath) {
   TempDir dir("badconfig");
   const fs::path mission = dir.path() / "bad.yaml";

@@ -9,11 +9,6 @@
 namespace glocal_test {
 namespace {
 
-void ExpectMentions(const std::string& text, const std::vector<std::string>& needles) {
-  for (const auto& n : needles)
-    EXPECT_NE(text.find(n), std::string::npos) << "no '" << n << "' in:\n" << text;
-}
-
 bool IsPng(const fs::path& file) {
   const std::string bytes = ReadFile(file);
   return bytes.size() > 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
