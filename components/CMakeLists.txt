@@ -1,6 +1,8 @@
 add_subdirectory(common)
 add_subdirectory(transport)
 add_subdirectory(world)
+add_subdirectory(voxel)
+add_subdirectory(sliding_window)
 add_subdirectory(relay)
 add_subdirectory(sensing)
 add_subdirectory(evaluation)

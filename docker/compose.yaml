@@ -20,6 +20,21 @@ services:
     ipc: shareable
     shm_size: 2gb
     network_mode: none
+  sliding_window:
+    image: ${GLOCAL_IMAGE:-glocal:latest}
+    command: ["glocal_sliding_window", "--config", "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}", "--run-dir", "/run/glocal"]
+    environment:
+      GLOCAL_DDS_DOMAIN: ${GLOCAL_DDS_DOMAIN:-0}
+      GLOCAL_CONFIG_DIR: /opt/glocal/share/glocal/config
+    volumes:
+      - ${GLOCAL_RUN_DIR:-./run}:/run/glocal
+    stop_signal: SIGINT
+    stop_grace_period: 15s
+    restart: "no"
+    ipc: "service:sensing"
+    network_mode: "service:sensing"
+    depends_on:
+      - sensing
   planning:
     image: ${GLOCAL_IMAGE:-glocal:latest}
     command: ["glocal_planning", "--config", "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}", "--run-dir", "/run/glocal"]

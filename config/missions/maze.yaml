@@ -11,6 +11,7 @@ clock:
   duration_s: 1800.0
 processes:
   - component: sensing
+  - component: sliding_window
   - component: planning
   - component: evaluation
 components:

@@ -24,3 +24,13 @@ add_executable(drift_monte_carlo drift_monte_carlo.cc)
 target_link_libraries(drift_monte_carlo PRIVATE glocal_sensing glocal_common_io)
 target_compile_definitions(drift_monte_carlo PRIVATE GLOCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 glocal_target_options(drift_monte_carlo)
+
+# Mapping per scan on recorded maze scans: our projective TSDF integrator (sliding-window
+# integrate + deintegrate, integrate only) beside OctoMap's OcTree::insertPointCloud, and the
+# window's batch ESDF. Run: build/tests/bench/bench_mapping --benchmark_repetitions=3 (quote the
+# medians; a ratio summary follows the table)
+find_package(octomap 1.9 REQUIRED CONFIG)  # Debian: /usr/share/octomap/octomap-config.cmake
+add_executable(bench_mapping bench_mapping.cc)
+target_link_libraries(bench_mapping PRIVATE
+  benchmark::benchmark glocal_voxel glocal_sensing octomap)
+glocal_target_options(bench_mapping)

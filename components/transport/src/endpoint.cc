@@ -118,6 +118,7 @@ Status WriterCore::WaitForAcknowledgments(std::chrono::nanoseconds timeout) {
 
 void WriterCore::on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& info) {
   matched_.store(info.current_count);
+  matched_total_.store(static_cast<uint64_t>(info.total_count));
   participant_.NotifyChange();
 }
 

@@ -371,7 +371,7 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty()) launcher_commands.push_back(Split(line));
   }
-  ASSERT_EQ(launcher_commands.size(), 3u) << dry.out;
+  ASSERT_EQ(launcher_commands.size(), 4u) << dry.out;
   const std::string image_mission =
       "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}";
 
@@ -387,7 +387,8 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
       services.push_back(service.first.as<std::string>());
       commands.push_back(service.second["command"].as<std::vector<std::string>>());
     }
-    ASSERT_EQ(services, (std::vector<std::string>{"sensing", "planning", "evaluation"}));
+    ASSERT_EQ(services,
+              (std::vector<std::string>{"sensing", "sliding_window", "planning", "evaluation"}));
     for (size_t i = 0; i < commands.size(); ++i) {
       std::vector<std::string> expected = launcher_commands[i];
       ASSERT_FALSE(expected.empty());

@@ -172,6 +172,8 @@ void FillBatchCommon(Batch& m, int s) {
   m.batch_index(static_cast<uint32_t>(3 + s));
   m.batch_count(static_cast<uint32_t>(9 + s));
   m.kind(gm::mapping::BATCH_REMOVE);
+  m.update_seq(0x1234567890ULL + static_cast<uint64_t>(s));
+  m.snapshot(s % 2 == 1);
   m.voxel_size_m(0.0625f);
   m.num_blocks(gm::mapping::kMaxBlocksPerBatch);
   for (size_t b = 0; b < m.block_x().size(); ++b) {
@@ -188,8 +190,10 @@ void Fill(gm::mapping::TsdfBlockBatch& m, int s) {
 }
 void Fill(gm::mapping::EsdfBlockBatch& m, int s) {
   FillBatchCommon(m, s);
-  for (size_t v = 0; v < m.observed().size(); ++v)
-    m.observed()[v] = static_cast<uint8_t>((v * 7 + static_cast<size_t>(s)) % 251);
+  for (size_t v = 0; v < m.state().size(); ++v)
+    m.state()[v] = static_cast<uint8_t>((v * 7 + static_cast<size_t>(s)) % 251);
+  for (size_t v = 0; v < m.conservative_distance().size(); ++v)
+    m.conservative_distance()[v] = F(s + 5, static_cast<int>(v) * 5);
 }
 void Fill(gm::mapping::Submap& m, int s) {
   Fill(m.header(), s);
@@ -199,6 +203,12 @@ void Fill(gm::mapping::Submap& m, int s) {
   Fill(m.end(), s + 3);
   m.num_blocks(static_cast<uint32_t>(5000 + s));
   m.num_batches(static_cast<uint32_t>(40 + s));
+  m.update_seq(static_cast<uint64_t>(900 + s));
+  m.num_scans(gm::mapping::kMaxSubmapScans);
+  for (size_t i = 0; i < m.T_O_S().size(); ++i) {
+    Fill(m.scan_stamps()[i], s + static_cast<int>(i));
+    Fill(m.T_O_S()[i], s + 2 * static_cast<int>(i));
+  }
 }
 
 void Fill(gm::submaps::SubmapPose& m, int s) {
@@ -381,7 +391,7 @@ void Fill(rsm::PointCloud2_& m, int s) {
   X(gm::sensing::ScanTruthPubSubType, "glocal_msgs/sensing.idl", "ScanTruth", false)              \
   X(gm::mapping::TsdfBlockBatchPubSubType, "glocal_msgs/mapping.idl", "TsdfBlockBatch", true)     \
   X(gm::mapping::EsdfBlockBatchPubSubType, "glocal_msgs/mapping.idl", "EsdfBlockBatch", true)     \
-  X(gm::mapping::SubmapPubSubType, "glocal_msgs/mapping.idl", "Submap", false)                    \
+  X(gm::mapping::SubmapPubSubType, "glocal_msgs/mapping.idl", "Submap", true)                     \
   X(gm::submaps::SubmapPosePubSubType, "glocal_msgs/submaps.idl", "SubmapPose", false)            \
   X(gm::submaps::SubmapPosesPubSubType, "glocal_msgs/submaps.idl", "SubmapPoses", false)          \
   X(gm::frontiers::AnchoredPointPubSubType, "glocal_msgs/frontiers.idl", "AnchoredPoint", false)  \

@@ -50,6 +50,8 @@ class WriterCore final : public eprosima::fastdds::dds::DataWriterListener {
   Result<void*> Loan();
   void Discard(void* sample);
   int matched() const { return matched_.load(); }
+  // Readers matched since creation, counting a reader again when it re-matches (a restart).
+  uint64_t matched_total() const { return matched_total_.load(); }
   Status WaitForAcknowledgments(std::chrono::nanoseconds timeout);
   uint64_t written() const { return written_.load(); }
   const std::string& topic() const { return topic_; }
@@ -66,6 +68,7 @@ class WriterCore final : public eprosima::fastdds::dds::DataWriterListener {
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   uint64_t registration_ = 0;
   std::atomic<int> matched_{0};
+  std::atomic<uint64_t> matched_total_{0};
   std::atomic<uint64_t> written_{0};
 };
 

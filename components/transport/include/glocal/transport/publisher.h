@@ -58,6 +58,8 @@ class Publisher {
   }
 
   int matched_readers() const { return core_->matched(); }
+  // Grows whenever a reader matches, including one that re-matches after a restart.
+  uint64_t matched_readers_total() const { return core_->matched_total(); }
   Status WaitForAcknowledgments(std::chrono::nanoseconds timeout) {
     return core_->WaitForAcknowledgments(timeout);
   }
