@@ -23,15 +23,14 @@ std::string World(const std::string& name) {
   return (SourceDir() / "config" / "worlds" / (name + ".yaml")).string();
 }
 
-fs::path WriteMission(const fs::path& dir, const std::string& name, double duration_s,
+fs::path WriteMission(const fs::path& dir, const std::string& name, const std::string& clock,
                       const std::string& planning) {
   const fs::path file = dir / (name + ".yaml");
   std::ofstream(file) << "name: " << name << "\n"
                       << "seed: 1\n"
                       << "drift: none\n"
                       << "world: " << World("room") << "\n"
-                      << "clock: {mode: lockstep, step_period_s: 0.1, duration_s: " << duration_s
-                      << "}\n"
+                      << "clock: {step_period_s: 0.1, " << clock << "}\n"
                       << "processes:\n"
                       << "  - component: sensing\n"
                       << "  - component: sliding_window\n"
@@ -62,10 +61,12 @@ bool InDataSharingPool(const void* address) {
 
 // The robot flies 1.5 m and then hovers for longer than the window (10 s): with no drift and no
 // range noise every later scan is the same, so the window ends constant and the mirror must
-// equal the window's final state exactly.
+// equal the window's final state exactly. The run is paced by the wall clock (x2), so the mirror
+// reliably joins while it is going, however loaded the machine.
 TEST(WindowRun, ALateJoiningMirrorEqualsTheWindowByZeroCopy) {
   TempDir dir("window_mirror");
-  const fs::path mission = WriteMission(dir.path(), "window_mirror", 30.0,
+  const fs::path mission = WriteMission(dir.path(), "window_mirror",
+                                        "mode: realtime, realtime_factor: 2.0, duration_s: 40.0",
                                         "    planner: route\n"
                                         "    end_run_when_done: false\n"
                                         "    route:\n"
@@ -79,9 +80,9 @@ TEST(WindowRun, ALateJoiningMirrorEqualsTheWindowByZeroCopy) {
   ASSERT_GT(launcher.pid, 0);
   LauncherGuard guard{launcher.pid};
 
-  // Join late: once the run is stepping (the window process has published something).
+  // Join late: a few seconds into the run (of 20 s of wall time).
   ASSERT_TRUE(WaitUntil([&] { return fs::exists(out / "logs"); }, 60s));
-  std::this_thread::sleep_for(2s);
+  std::this_thread::sleep_for(3s);
 
   auto participant = transport::Participant::Create({.name = "window_mirror_test"});
   ASSERT_TRUE(participant.ok()) << participant.reason();
@@ -143,9 +144,10 @@ TEST(WindowRun, ALateJoiningMirrorEqualsTheWindowByZeroCopy) {
 // submap is cut every 6 s of sim time.
 TEST(WindowRun, RoomRouteFlightKeepsTheWindowBoundedAndCutsSubmaps) {
   TempDir dir("window_route");
-  const fs::path mission = WriteMission(dir.path(), "window_route", 40.0,
-                                        "    planner: route\n"
-                                        "    end_run_when_done: false\n");
+  const fs::path mission =
+      WriteMission(dir.path(), "window_route", "mode: lockstep, duration_s: 40.0",
+                   "    planner: route\n"
+                   "    end_run_when_done: false\n");
   const fs::path out = dir.path() / "run";
   const Finished f = RunLauncher({"run", mission.string(), "--no-progress", "--out", out.string()},
                                  dir.path(), "launcher");

@@ -26,7 +26,8 @@ Status MapMirror::ApplyTo(const Batch& batch, Track<Layer>& track) {
       starts ? track.next_index == 0
              : batch.update_seq() == track.update_seq && batch.batch_index() == track.next_index;
   if (!in_order) {
-    ++track.stats.gaps;
+    // Before its first snapshot a mirror joins mid-stream: only a gap after it means loss.
+    if (track.synchronized) ++track.stats.gaps;
     track.synchronized = false;
     track.in_snapshot = false;  // an incomplete snapshot cannot say which blocks to drop
   }

@@ -17,7 +17,7 @@ namespace glocal::sliding_window {
 struct MirrorStats {
   uint64_t batches = 0;
   uint64_t invalid = 0;    // rejected by ValidateBatch, dropped
-  uint64_t gaps = 0;       // batches missing from an update
+  uint64_t gaps = 0;       // updates found incomplete or out of order while synchronized
   uint64_t snapshots = 0;  // complete snapshots applied
 };
 
