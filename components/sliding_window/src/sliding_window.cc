@@ -150,13 +150,13 @@ bool SlidingWindow::EsdfDue(SimTime now) const {
   return !last_esdf_ || (now - *last_esdf_).seconds() >= config_.esdf_period_s - 1e-9;
 }
 
-const voxel::EsdfUpdate& SlidingWindow::UpdateEsdf(SimTime now) {
+voxel::EsdfUpdate SlidingWindow::UpdateEsdf(SimTime now) {
   last_esdf_ = now;
-  last_esdf_update_ = esdf_integrator_.Update(tsdf_, esdf_);
-  esdf_dirty_.insert(last_esdf_update_.changed.begin(), last_esdf_update_.changed.end());
-  esdf_dirty_.insert(last_esdf_update_.removed.begin(), last_esdf_update_.removed.end());
+  voxel::EsdfUpdate update = esdf_integrator_.Update(tsdf_, esdf_);
+  esdf_dirty_.insert(update.changed.begin(), update.changed.end());
+  esdf_dirty_.insert(update.removed.begin(), update.removed.end());
   ++stats_.esdf_updates;
-  return last_esdf_update_;
+  return update;
 }
 
 std::optional<Submap> SlidingWindow::CutSubmapIfDue(SimTime now) {

@@ -41,6 +41,9 @@ inline fs::path SourceDir() { return GLOCAL_SOURCE_DIR; }
 inline std::string Mission(const std::string& name) {
   return (SourceDir() / "config" / "missions" / (name + ".yaml")).string();
 }
+inline std::string World(const std::string& name) {
+  return (SourceDir() / "config" / "worlds" / (name + ".yaml")).string();
+}
 
 inline std::string ReadFile(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);

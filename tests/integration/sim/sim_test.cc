@@ -14,10 +14,6 @@ bool IsPng(const fs::path& file) {
   return bytes.size() > 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
 }
 
-std::string World(const std::string& name) {
-  return (SourceDir() / "config" / "worlds" / (name + ".yaml")).string();
-}
-
 // A room mission with extra YAML appended under `components:`.
 fs::path RoomMission(const fs::path& dir, const std::string& name, const std::string& world_file,
                      const std::string& components) {

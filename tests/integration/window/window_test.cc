@@ -19,10 +19,6 @@ namespace transport = glocal::transport;
 using TsdfType = glocal_msgs::mapping::TsdfBlockBatchPubSubType;
 using EsdfType = glocal_msgs::mapping::EsdfBlockBatchPubSubType;
 
-std::string World(const std::string& name) {
-  return (SourceDir() / "config" / "worlds" / (name + ".yaml")).string();
-}
-
 fs::path WriteMission(const fs::path& dir, const std::string& name, const std::string& clock,
                       const std::string& planning) {
   const fs::path file = dir / (name + ".yaml");

@@ -4,7 +4,6 @@
 #include <deque>
 #include <filesystem>
 #include <optional>
-#include <unordered_set>
 
 #include <spdlog/spdlog.h>
 
@@ -60,8 +59,12 @@ class BatchStream {
   // reader matched since the last plan (late joiners and restarted readers).
   void Plan(const Layer& layer, std::vector<voxel::BlockIndex> changed,
             std::vector<voxel::BlockIndex> removed, uint32_t map_id, bool force_snapshot = false) {
+    // A data-sharing reader can miss samples written just after the writer saw it match
+    // (fastdds_notes.md), so the snapshot after a match is sent again with the next update.
     const uint64_t matched = publisher_->matched_readers_total();
-    const bool snapshot = force_snapshot || matched != matched_seen_;
+    const bool matched_now = matched != matched_seen_;
+    const bool snapshot = force_snapshot || matched_now || repeat_snapshot_;
+    repeat_snapshot_ = matched_now;
     matched_seen_ = matched;
     if (snapshot) {
       changed = layer.SortedBlocks();
@@ -150,6 +153,7 @@ class BatchStream {
   int32_t max_per_step_;
   std::deque<Planned> planned_;
   uint64_t matched_seen_ = 0;
+  bool repeat_snapshot_ = false;
   uint64_t next_seq_ = 0;
   uint64_t sent_ = 0;
   uint64_t blocks_sent_ = 0;

@@ -149,7 +149,7 @@ class SlidingWindow {
 
   // ESDF of the window, recomputed when esdf_period_s has passed since the last update.
   bool EsdfDue(SimTime now) const;
-  const voxel::EsdfUpdate& UpdateEsdf(SimTime now);
+  voxel::EsdfUpdate UpdateEsdf(SimTime now);
 
   // The window as a finished submap when submap_period_s has passed since the last cut (or the
   // first scan), and the window holds scans.
@@ -185,7 +185,6 @@ class SlidingWindow {
   voxel::EsdfIntegrator esdf_integrator_;
   voxel::TsdfLayer tsdf_;
   voxel::EsdfLayer esdf_;
-  voxel::EsdfUpdate last_esdf_update_;
   std::deque<Scan> scans_;
   std::unordered_set<voxel::BlockIndex, voxel::IndexHash> tsdf_dirty_;
   std::unordered_set<voxel::BlockIndex, voxel::IndexHash> esdf_dirty_;
