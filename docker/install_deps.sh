@@ -22,14 +22,15 @@ done
 # the compose file offline, iproute2 for network namespaces). The simulator
 # loads meshes with assimp and casts lidar rays with Embree 3; run plots are
 # drawn with matplotlib. Maps are exported as PCD through PCL's I/O; OctoMap
-# is the benchmark peer of the TSDF integrator.
+# is the benchmark peer of the TSDF integrator. The pose graph is solved with Ceres; loop
+# closures are refined with PCL's GICP (registration).
 build_packages=(
   build-essential cmake make git pkg-config ca-certificates
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libassimp-dev libembree-dev python3-matplotlib
-  libpcl-dev liboctomap-dev
+  libpcl-dev liboctomap-dev libceres-dev
   cyclonedds-dev cyclonedds-tools
   docker-compose iproute2 procps python3
 )
@@ -37,7 +38,7 @@ build_packages=(
 runtime_packages=(
   libfastrtps2.9 libfastcdr1 fastdds-tools libyaml-cpp0.7 libspdlog1.10 libfmt9 procps
   libassimp5 libembree3-3 python3 python3-matplotlib
-  libpcl-io1.13 libpcl-common1.13
+  libpcl-io1.13 libpcl-common1.13 libpcl-registration1.13 libceres3
 )
 
 if ((runtime_only)); then packages=("${runtime_packages[@]}"); else packages=("${build_packages[@]}"); fi

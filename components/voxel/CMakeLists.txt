@@ -16,3 +16,5 @@ target_link_libraries(glocal_voxel PUBLIC glocal_common glocal_world Eigen3::Eig
   PRIVATE ${PCL_LIBRARIES})
 target_include_directories(glocal_voxel SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 glocal_target_options(glocal_voxel)
+
+add_subdirectory(wire)

@@ -18,11 +18,6 @@ constexpr double kMaxFarSquared = static_cast<double>(1 << 28);
 // nor any sane memory budget; a window never comes near it.
 constexpr size_t kMaxBoxCells = size_t{1} << 31;
 
-[[noreturn]] void Die(const std::string& message) {
-  std::cerr << "glocal: EsdfIntegrator: " << message << std::endl;
-  std::abort();
-}
-
 int32_t ChebyshevDistance(const BlockIndex& a, const BlockIndex& b) {
   return (a - b).cwiseAbs().maxCoeff();
 }
@@ -60,11 +55,11 @@ EsdfUpdate EsdfIntegrator::Update(const TsdfLayer& tsdf, EsdfLayer& esdf) const 
   const Grid& grid = tsdf.grid();
   if (grid.voxel_size() != esdf.grid().voxel_size() ||
       grid.voxels_per_side() != esdf.grid().voxels_per_side()) {
-    Die("TSDF and ESDF layers have different grids");
+    Die("EsdfIntegrator: TSDF and ESDF layers have different grids");
   }
   const double max_voxels = config_.max_distance_m * grid.inv_voxel_size();
   if (max_voxels * max_voxels >= kMaxFarSquared) {
-    Die("max_distance_m / voxel_size_m is too large for integer squared distances");
+    Die("EsdfIntegrator: max_distance_m / voxel_size_m is too large for integer squared distances");
   }
   // Integer squared distances of far_ or more are beyond the max distance (strictly).
   far_ = static_cast<int32_t>(std::floor(max_voxels * max_voxels)) + 1;
@@ -164,7 +159,7 @@ void EsdfIntegrator::UpdateCluster(const TsdfLayer& tsdf,
   const Eigen::Array3d extent =
       ((hi - lo).cast<double>().array() + 1.0) * vps + 2.0 * pad;  // no int32 overflow here
   if (extent.prod() > static_cast<double>(kMaxBoxCells)) {
-    Die("a cluster of blocks spans a dense box of more than 2^31 voxels");
+    Die("EsdfIntegrator: a cluster of blocks spans a dense box of more than 2^31 voxels");
   }
   box.size = extent.cast<int32_t>().matrix();
   const size_t cells = box.cells();

@@ -10,11 +10,6 @@ namespace {
 // Voxel coordinates beyond this would overflow the int32 indices (and blocks of them).
 constexpr double kMaxVoxelCoordinate = static_cast<double>(1 << 30);
 
-[[noreturn]] void Die(const char* message) {
-  std::cerr << "glocal: map query: " << message << std::endl;
-  std::abort();
-}
-
 // Voxel lookups that remember the last block: neighbouring voxels are mostly in one block.
 template <class VoxelT>
 class CachedLookup {
@@ -71,7 +66,7 @@ float EsdfValue(const EsdfVoxel& v, UnknownSpace unknown) {
 
 void CheckPoint(const Grid& grid, const Eigen::Vector3d& p) {
   if (!p.allFinite() || (p * grid.inv_voxel_size()).cwiseAbs().maxCoeff() >= kMaxVoxelCoordinate) {
-    Die("point is not finite or outside the int32 voxel index range");
+    Die("map query: point is not finite or outside the int32 voxel index range");
   }
 }
 
@@ -104,7 +99,7 @@ VoxelState StateAt(const EsdfLayer& layer, const Eigen::Vector3d& p) {
 
 bool IsSphereTraversable(const EsdfLayer& layer, const Eigen::Vector3d& centre, double radius_m,
                          UnknownSpace unknown) {
-  if (!std::isfinite(radius_m) || radius_m < 0.0) Die("sphere radius must be finite and >= 0");
+  if (!std::isfinite(radius_m) || radius_m < 0.0) Die("map query: sphere radius must be finite and >= 0");
   CheckPoint(layer.grid(), centre);
   const EsdfVoxel* v = layer.FindVoxel(layer.grid().VoxelOf(centre));
   if (v == nullptr) return unknown == UnknownSpace::kOptimistic;
@@ -113,7 +108,7 @@ bool IsSphereTraversable(const EsdfLayer& layer, const Eigen::Vector3d& centre, 
 
 bool IsSegmentTraversable(const EsdfLayer& layer, const Eigen::Vector3d& a,
                           const Eigen::Vector3d& b, double radius_m, UnknownSpace unknown) {
-  if (!std::isfinite(radius_m) || radius_m < 0.0) Die("segment radius must be finite and >= 0");
+  if (!std::isfinite(radius_m) || radius_m < 0.0) Die("map query: segment radius must be finite and >= 0");
   CheckPoint(layer.grid(), a);
   CheckPoint(layer.grid(), b);
   const double length = (b - a).norm();

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "glocal/sliding_window/node/map_mirror.h"
+#include "glocal/voxel/wire/map_mirror.h"
 #include "glocal/transport/participant.h"
 #include "glocal/transport/subscriber.h"
 #include "glocal/transport/topics.h"
@@ -14,7 +14,7 @@
 namespace glocal_test {
 namespace {
 
-using glocal::sliding_window::MapMirror;
+using glocal::voxel::wire::MapMirror;
 namespace transport = glocal::transport;
 using TsdfType = glocal_msgs::mapping::TsdfBlockBatchPubSubType;
 using EsdfType = glocal_msgs::mapping::EsdfBlockBatchPubSubType;
@@ -130,8 +130,8 @@ TEST(WindowRun, ALateJoiningMirrorEqualsTheWindowByZeroCopy) {
   EXPECT_EQ(mirror.esdf_stats().gaps, 0u);
   EXPECT_GT(mirror.tsdf().num_blocks(), 10u);
   EXPECT_EQ(mirror.tsdf().num_blocks(), s["window_blocks"].get<size_t>());
-  EXPECT_EQ(glocal::sliding_window::WireHash(mirror.tsdf()), s["final_tsdf_hash"].get<uint64_t>());
-  EXPECT_EQ(glocal::sliding_window::WireHash(mirror.esdf()), s["final_esdf_hash"].get<uint64_t>());
+  EXPECT_EQ(glocal::voxel::wire::WireHash(mirror.tsdf()), s["final_tsdf_hash"].get<uint64_t>());
+  EXPECT_EQ(glocal::voxel::wire::WireHash(mirror.esdf()), s["final_esdf_hash"].get<uint64_t>());
   EXPECT_TRUE(fs::exists(out / "maps" / "window_mesh.ply"));
   EXPECT_TRUE(fs::exists(out / "maps" / "window_tsdf.pcd"));
 }

@@ -57,6 +57,12 @@ class [[nodiscard]] Result {
   std::variant<T, Error> v_;
 };
 
+// An invariant violation (DESIGN.md §5: errors): prints the message and aborts.
+[[noreturn]] inline void Die(const std::string& message) {
+  std::cerr << "glocal: " << message << std::endl;
+  std::abort();
+}
+
 // Success or a reason, for operations without a value.
 class [[nodiscard]] Status {
  public:

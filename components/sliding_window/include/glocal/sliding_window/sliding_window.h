@@ -24,6 +24,7 @@
 #include "glocal/common/transform.h"
 #include "glocal/voxel/esdf.h"
 #include "glocal/voxel/projective_integrator.h"
+#include "glocal/voxel/submap.h"
 #include "glocal/voxel/voxels.h"
 
 namespace glocal::sliding_window {
@@ -99,18 +100,7 @@ struct SlidingWindowConfig {
 // constant bias, dt < T, the exact factor is 1/4, so this overestimates by ~15 %).
 double PredictedRelativeErrorM(const DriftConfig& drift, double dt_s, double path_m);
 
-// A finished window: frozen, in its own gravity-aligned frame M. T_O_M is the odometry frame
-// translated by a whole number of blocks to the block containing the middle scan's sensor
-// position, so the TSDF is the window's, blocks renumbered, never resampled.
-struct Submap {
-  uint32_t id = 0;
-  SimTime start;  // oldest scan
-  SimTime end;    // newest scan
-  Pose4Dof T_O_M;
-  std::vector<SimTime> scan_stamps;
-  std::vector<Transform> T_O_S;  // sensor poses of the scans, oldest first
-  voxel::TsdfLayer tsdf;         // in M
-};
+using voxel::Submap;
 
 // Blocks changed or removed since the last TakeChanges (IndexLess order).
 struct BlockChanges {

@@ -10,9 +10,9 @@
 #include <unordered_set>
 
 #include "glocal/common/result.h"
-#include "glocal/sliding_window/node/block_wire.h"
+#include "glocal/voxel/wire/block_wire.h"
 
-namespace glocal::sliding_window {
+namespace glocal::voxel::wire {
 
 struct MirrorStats {
   uint64_t batches = 0;
@@ -57,4 +57,4 @@ class MapMirror {
   Track<voxel::EsdfLayer> esdf_;
 };
 
-}  // namespace glocal::sliding_window
+}  // namespace glocal::voxel::wire

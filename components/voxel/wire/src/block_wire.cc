@@ -1,8 +1,8 @@
-#include "glocal/sliding_window/node/block_wire.h"
+#include "glocal/voxel/wire/block_wire.h"
 
 #include <cmath>
 
-namespace glocal::sliding_window {
+namespace glocal::voxel::wire {
 
 namespace mapping = glocal_msgs::mapping;
 
@@ -195,4 +195,4 @@ uint64_t WireHash(const voxel::EsdfLayer& layer) {
   });
 }
 
-}  // namespace glocal::sliding_window
+}  // namespace glocal::voxel::wire

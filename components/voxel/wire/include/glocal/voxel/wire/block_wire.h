@@ -10,7 +10,7 @@
 #include "glocal/voxel/voxels.h"
 #include "glocal_msgs/mapping.h"
 
-namespace glocal::sliding_window {
+namespace glocal::voxel::wire {
 
 using TsdfBatch = glocal_msgs::mapping::TsdfBlockBatch;
 using EsdfBatch = glocal_msgs::mapping::EsdfBlockBatch;
@@ -61,4 +61,4 @@ uint64_t WireHash(const voxel::TsdfLayer& layer);
 uint64_t WireHash(const TsdfWireLayer& layer);
 uint64_t WireHash(const voxel::EsdfLayer& layer);
 
-}  // namespace glocal::sliding_window
+}  // namespace glocal::voxel::wire

@@ -1,8 +1,8 @@
-#include "glocal/sliding_window/node/map_mirror.h"
+#include "glocal/voxel/wire/map_mirror.h"
 
 #include <vector>
 
-namespace glocal::sliding_window {
+namespace glocal::voxel::wire {
 
 MapMirror::MapMirror(const voxel::LayerConfig& layer, uint32_t map_id)
     : map_id_(map_id),
@@ -57,4 +57,4 @@ Status MapMirror::ApplyTo(const Batch& batch, Track<Layer>& track) {
   return Status::Ok();
 }
 
-}  // namespace glocal::sliding_window
+}  // namespace glocal::voxel::wire
