@@ -23,14 +23,14 @@ done
 # loads meshes with assimp and casts lidar rays with Embree 3; run plots are
 # drawn with matplotlib. Maps are exported as PCD through PCL's I/O; OctoMap
 # is the benchmark peer of the TSDF integrator. The pose graph is solved with Ceres; loop
-# closures are refined with PCL's GICP (registration).
+# closures are refined with PCL's GICP (registration). Persisted submaps carry zlib's crc32.
 build_packages=(
   build-essential cmake make git pkg-config ca-certificates
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libassimp-dev libembree-dev python3-matplotlib
-  libpcl-dev liboctomap-dev libceres-dev
+  libpcl-dev liboctomap-dev libceres-dev zlib1g-dev
   cyclonedds-dev cyclonedds-tools
   docker-compose iproute2 procps python3
 )

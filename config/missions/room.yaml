@@ -12,6 +12,8 @@ clock:
 processes:
   - component: sensing
   - component: sliding_window
+  - component: submaps
+    on_exit: restart  # resumes from its persisted submaps and pose graph
   - component: planning
   - component: evaluation
 components:

@@ -12,11 +12,14 @@ clock:
 processes:
   - component: sensing
   - component: sliding_window
+  - component: submaps
+    on_exit: restart  # resumes from its persisted submaps and pose graph
   - component: planning
   - component: evaluation
 components:
   sensing:
     place_recognition:
+      information_diag: [200.0, 200.0, 200.0, 100.0]  # the paper's tunnels loop-closure weights
       areas:
         - center: [0.0, 0.0, 0.0]
           radius_m: 7.5

@@ -34,3 +34,4 @@ add_executable(bench_mapping bench_mapping.cc)
 target_link_libraries(bench_mapping PRIVATE
   benchmark::benchmark glocal_voxel glocal_sensing octomap)
 glocal_target_options(bench_mapping)
+add_subdirectory(submaps)

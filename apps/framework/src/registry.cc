@@ -4,6 +4,7 @@
 #include "glocal/relay/node/relay_nodes.h"
 #include "glocal/sensing/node/sensing_node.h"
 #include "glocal/sliding_window/node/sliding_window_node.h"
+#include "glocal/submaps/node/submaps_node.h"
 
 namespace glocal::app {
 
@@ -12,6 +13,7 @@ const std::vector<ComponentSpec>& Components() {
       DefineComponent<sensing::SensingConfig>("sensing", &sensing::MakeSensingNode),
       DefineComponent<sliding_window::SlidingWindowConfig>("sliding_window",
                                                            &sliding_window::MakeSlidingWindowNode),
+      DefineComponent<submaps::SubmapsConfig>("submaps", &submaps::MakeSubmapsNode),
       DefineComponent<planning::PlanningConfig>("planning", &planning::MakePlanningNode),
       DefineComponent<evaluation::EvaluationConfig>("evaluation", &evaluation::MakeEvaluationNode),
       DefineComponent<relay::SourceConfig>("relay_source", &relay::MakeSourceNode),

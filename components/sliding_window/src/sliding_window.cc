@@ -18,6 +18,8 @@ void ExpiryConfig::Validate(ConfigErrors& e) const {
 void PublishConfig::Validate(ConfigErrors& e) const {
   e.Check(max_batches_per_step >= 1 && max_batches_per_step <= 64, "max_batches_per_step",
           max_batches_per_step, "must be in [1, 64]");
+  e.Check(resend_submaps >= 0 && resend_submaps <= 64, "resend_submaps", resend_submaps,
+          "must be in [0, 64]");
 }
 
 void SlidingWindowConfig::Validate(ConfigErrors& e) const {

@@ -97,7 +97,15 @@ Status WriterCore::Write(void* sample) {
 
 Result<void*> WriterCore::Loan() {
   void* sample = nullptr;
-  const ReturnCode_t rc = writer_->loan_sample(sample);
+  // A full pool frees up as readers acknowledge, or when a crashed reader is unmatched after
+  // its lease (until then it holds samples): wait for that as Write() does.
+  const auto deadline = std::chrono::steady_clock::now() + options_.write_timeout;
+  ReturnCode_t rc = writer_->loan_sample(sample);
+  while (rc == ReturnCode_t::RETCODE_OUT_OF_RESOURCES &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    rc = writer_->loan_sample(sample);
+  }
   if (rc != ReturnCode_t::RETCODE_OK || sample == nullptr) {
     return Error{"cannot loan a sample on topic '" + topic_ +
                  "' (zero-copy needs a plain bounded type and a free pool slot), code " +

@@ -151,6 +151,7 @@ void Fill(gm::sensing::LoopClosure& m, int s) {
   Fill(m.T_A_B(), s + 3);
   for (size_t i = 0; i < m.information().size(); ++i)
     m.information()[i] = D(s, static_cast<int>(i) + 10);
+  Fill(m.T_B_S(), s + 4);
 }
 void Fill(gm::sensing::GroundTruth& m, int s) {
   Fill(m.header(), s);
@@ -187,6 +188,7 @@ void FillBatchCommon(Batch& m, int s) {
 void Fill(gm::mapping::TsdfBlockBatch& m, int s) {
   FillBatchCommon(m, s);
   for (size_t v = 0; v < m.weight().size(); ++v) m.weight()[v] = F(s + 3, static_cast<int>(v) * 3);
+  m.pose_version(static_cast<uint64_t>(1000003 * (s + 1)));
 }
 void Fill(gm::mapping::EsdfBlockBatch& m, int s) {
   FillBatchCommon(m, s);

@@ -10,3 +10,6 @@ target_link_libraries(unit_submaps PRIVATE glocal_submaps glocal_sliding_window 
 target_compile_definitions(unit_submaps PRIVATE GLOCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 glocal_target_options(unit_submaps)
 gtest_discover_tests(unit_submaps DISCOVERY_TIMEOUT 60)
+
+# The node's pieces that need the wire types (kept apart so the core tests build without DDS).
+add_subdirectory(node)

@@ -89,6 +89,7 @@ class SensingNode final : public transport::Node {
       for (int i = 0; i < 4; ++i)
         information[5 * i] = config_.place_recognition.information_diag[i];
       m.information(information);
+      m.T_B_S(transport::ToWire(sim_->lidar().T_B_S()));
       if (Status s = e_.loop_closure->Write(m); !s.ok()) return s;
     }
     return PublishState(tick);

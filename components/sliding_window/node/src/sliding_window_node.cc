@@ -52,7 +52,8 @@ class SlidingWindowNode final : public transport::Node {
         tsdf_(std::move(tsdf), config.publish.max_batches_per_step),
         esdf_(std::move(esdf), config.publish.max_batches_per_step),
         submap_(std::move(submap)),
-        submap_blocks_(std::move(submap_blocks), config.publish.max_batches_per_step) {}
+        submap_blocks_(std::move(submap_blocks), config.publish.max_batches_per_step),
+        resend_submaps_(static_cast<size_t>(config.publish.resend_submaps)) {}
 
   Status Step(const transport::Tick& tick) override {
     for (auto& sample : scans_->TakeBefore(tick.time)) {
@@ -83,8 +84,22 @@ class SlidingWindowNode final : public transport::Node {
       return s;
     }
 
+    // A submap reader that matched since the last step may be a restarted consumer: the newest
+    // submaps go out again (consumers drop the ones they already hold).
+    if (const uint64_t matched = submap_->matched_readers_total(); matched != submap_matched_) {
+      submap_matched_ = matched;
+      for (const Submap& recent : recent_submaps_) {
+        if (Status s = PublishSubmap(recent, tick.time); !s.ok()) return s;
+        pending_submaps_.push_back(recent);
+        ++submaps_resent_;
+      }
+    }
     if (std::optional<Submap> cut = window_.CutSubmapIfDue(tick.time)) {
       if (Status s = PublishSubmap(*cut, tick.time); !s.ok()) return s;
+      if (resend_submaps_ > 0) {
+        recent_submaps_.push_back(*cut);
+        if (recent_submaps_.size() > resend_submaps_) recent_submaps_.pop_front();
+      }
       pending_submaps_.push_back(std::move(*cut));
     }
     // Submap blocks: one submap at a time, in id order, each a complete update of its map id.
@@ -152,7 +167,8 @@ class SlidingWindowNode final : public transport::Node {
             {"final_esdf_hash", final_esdf_hash_},
             {"tsdf_stream", tsdf_.Summary()},
             {"esdf_stream", esdf_.Summary()},
-            {"submap_stream", submap_blocks_.Summary()}};
+            {"submap_stream", submap_blocks_.Summary()},
+            {"submaps_resent", submaps_resent_}};
   }
 
  private:
@@ -214,6 +230,10 @@ class SlidingWindowNode final : public transport::Node {
   std::unique_ptr<transport::Publisher<SubmapType>> submap_;
   BatchStream<TsdfType, voxel::TsdfLayer> submap_blocks_;
   std::deque<Submap> pending_submaps_;
+  size_t resend_submaps_;
+  std::deque<Submap> recent_submaps_;  // the newest resend_submaps_ submaps
+  uint64_t submap_matched_ = 0;
+  uint64_t submaps_resent_ = 0;
   bool front_planned_ = false;
   std::vector<Eigen::Vector3f> points_;
   uint64_t scans_malformed_ = 0;
@@ -244,7 +264,7 @@ Result<std::unique_ptr<transport::Node>> MakeSlidingWindowNode(const SlidingWind
                                                      BatchEndpoint(per_step));
   if (!esdf.ok()) return Error{esdf.reason()};
   transport::EndpointOptions submap_options;
-  submap_options.depth = 4;
+  submap_options.depth = 4 + config.publish.resend_submaps;  // a resend comes in one step
   auto submap = transport::Publisher<SubmapType>::Create(context.participant, topics::kSubmap,
                                                          submap_options);
   if (!submap.ok()) return Error{submap.reason()};

@@ -63,6 +63,26 @@ void ApplyRemoveOrBlocks(const Batch& batch, Layer& layer, auto&& read) {
 
 }  // namespace
 
+voxel::TsdfVoxel ToTsdfVoxel(const TsdfWireVoxel& v) {
+  voxel::TsdfVoxel out;
+  out.weight = static_cast<int32_t>(std::lround(static_cast<double>(v.weight) * voxel::kWeightScale));
+  if (out.weight <= 0) return voxel::TsdfVoxel{};
+  out.weighted_distance = std::llround(static_cast<double>(v.distance_m) * out.weight *
+                                       voxel::kDistanceScale);
+  out.observations = 1;
+  return out;
+}
+
+voxel::TsdfLayer ToTsdfLayer(const TsdfWireLayer& layer) {
+  voxel::TsdfLayer out(layer.config());
+  layer.ForEachBlock([&](const auto& block) {
+    voxel::TsdfBlock& b = out.Allocate(block.index());
+    for (int32_t v = 0; v < layer.grid().voxels_per_block(); ++v) b.at(v) = ToTsdfVoxel(block.at(v));
+    b.used = block.used;
+  });
+  return out;
+}
+
 void FillBatch(const voxel::TsdfLayer& layer, std::span<const voxel::BlockIndex> blocks,
                TsdfBatch& batch) {
   Fill(layer, blocks, batch, [&](const voxel::TsdfBlock& block, size_t offset) {

@@ -56,11 +56,16 @@ struct ExpiryConfig {
 // The node's publishing limits (the core does not publish).
 struct PublishConfig {
   int32_t max_batches_per_step = 4;
+  // The newest finished submaps are sent again whenever a submap reader matches, so a consumer
+  // that restarts (and resumes from what it persisted) misses none cut while it was away.
+  int32_t resend_submaps = 4;
 
   template <class V>
   void VisitFields(V& v) {
     v("max_batches_per_step", max_batches_per_step,
       "block batches (128 blocks each) per map and step; the rest follows in later steps");
+    v("resend_submaps", resend_submaps,
+      "the newest finished submaps sent again whenever a submap reader (re)matches");
   }
   void Validate(ConfigErrors& e) const;
 };

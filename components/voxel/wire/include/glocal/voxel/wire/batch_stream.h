@@ -87,7 +87,8 @@ class BatchStream {
     if (snapshot) ++snapshots_;
   }
 
-  Status Send(const Layer& layer, SimTime stamp, uint8_t frame) {
+  // pose_version goes into TSDF batches (maps merged from submaps; 0 for the others).
+  Status Send(const Layer& layer, SimTime stamp, uint8_t frame, uint64_t pose_version = 0) {
     for (int32_t n = 0; n < max_per_step_ && !planned_.empty(); ++n) {
       const Planned p = std::move(planned_.front());
       planned_.pop_front();
@@ -103,6 +104,7 @@ class BatchStream {
       b.batch_count(p.count);
       b.update_seq(p.seq);
       b.snapshot(p.snapshot);
+      if constexpr (requires { b.pose_version(pose_version); }) b.pose_version(pose_version);
       if (p.remove) {
         FillRemoveBatch(std::span<const voxel::BlockIndex>(p.blocks),
                         static_cast<float>(layer.grid().voxel_size()), b);

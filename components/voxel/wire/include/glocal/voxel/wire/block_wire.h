@@ -26,6 +26,13 @@ struct TsdfWireVoxel {
 };
 using TsdfWireLayer = voxel::Layer<TsdfWireVoxel>;
 
+// Back to integer sums, deterministically: the weight is a multiple of 1/kWeightScale (exact in
+// a float below 2^14), the weighted distance is re-quantized from the float distance. A layer
+// round-tripped through the wire is not bit-identical to its producer's (the observation count
+// becomes 0 or 1), but the same wire content always gives the same voxels.
+voxel::TsdfVoxel ToTsdfVoxel(const TsdfWireVoxel& v);
+voxel::TsdfLayer ToTsdfLayer(const TsdfWireLayer& layer);
+
 // Blocks that do not exist in the layer are skipped. `blocks` holds at most kBlocksPerBatch.
 void FillBatch(const voxel::TsdfLayer& layer, std::span<const voxel::BlockIndex> blocks,
                TsdfBatch& batch);

@@ -1,0 +1,157 @@
+#pragma once
+
+// The global map (paper §"Global Map", §"Local Area"): the collection of finished submaps, their
+// spatial index, the pose graph that bends them, loop closures verified before they enter it,
+// and the local area merged from the submaps around the sliding window. One owner calls
+// everything (the submaps node's worker thread); nothing here is thread-safe.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "glocal/common/config.h"
+#include "glocal/common/result.h"
+#include "glocal/common/time.h"
+#include "glocal/common/transform.h"
+#include "glocal/submaps/local_area.h"
+#include "glocal/submaps/loop_closure.h"
+#include "glocal/submaps/pose_graph.h"
+#include "glocal/submaps/spatial_index.h"
+#include "glocal/submaps/submap_data.h"
+#include "glocal/submaps/submap_query.h"
+
+namespace glocal::submaps {
+
+struct GlobalMapConfig {
+  voxel::LayerConfig layer;  // must equal the sliding window's
+  SubmapProcessingConfig processing;
+  SpatialIndexConfig spatial_index;
+  PoseGraphConfig pose_graph;
+  LoopClosureConfig loop_closure;
+  LocalAreaConfig local_area;
+  // Place recognition reports closures ~12 s late; one whose newer stamp is not yet covered by
+  // a submap waits this long for it before it is dropped.
+  double loop_closure_wait_s = 30.0;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("layer", layer, "voxel grid of the submaps (the sliding window's)");
+    v("processing", processing, "what is computed once per submap on arrival");
+    v("spatial_index", spatial_index, "coarse grid of submap ids in the odometry frame");
+    v("pose_graph", pose_graph, "4-DoF pose graph and its solver");
+    v("loop_closure", loop_closure, "loop-closure refinement (GICP) and verification");
+    v("local_area", local_area, "the submaps merged around the sliding window");
+    v("loop_closure_wait_s", loop_closure_wait_s,
+      "a closure newer than the newest submap waits this long (sim time) for its submap");
+  }
+  void Validate(ConfigErrors& e) const;
+};
+
+// A place-recognition result: the body's relative pose between two past times.
+struct LoopClosureInput {
+  SimTime stamp_a;
+  SimTime stamp_b;
+  Pose4Dof T_Ba_Bb;
+  Eigen::Matrix4d information = Eigen::Matrix4d::Identity();
+  Transform T_B_S = Transform::Identity();  // the lidar mount
+  SimTime received;                         // when it arrived (for loop_closure_wait_s)
+};
+
+// What became of a loop closure. `error` is empty when it entered the graph.
+struct LoopClosureReport {
+  SimTime stamp_a;
+  SimTime stamp_b;
+  std::optional<uint32_t> id_a;
+  std::optional<uint32_t> id_b;
+  std::optional<Pose4Dof> T_a_b_measured;  // mapped to the submaps, before refinement
+  std::optional<RefinedClosure> refined;
+  std::string error;  // why it was rejected
+  bool accepted() const { return error.empty(); }
+};
+
+struct GlobalMapStats {
+  uint64_t submaps = 0;
+  uint64_t loop_closures_received = 0;
+  uint64_t loop_closures_accepted = 0;
+  uint64_t loop_closures_rejected = 0;
+  uint64_t loop_closures_expired = 0;  // their submap never came within loop_closure_wait_s
+  uint64_t optimizations = 0;
+  uint64_t rehashed = 0;  // submaps re-inserted in the spatial index after moving
+  double processing_s = 0.0;
+  double optimization_s = 0.0;
+  double local_area_s = 0.0;
+  nlohmann::json ToJson() const;
+};
+
+class GlobalMap {
+ public:
+  // The config must be valid (ValidateConfig); an invalid one aborts with its errors.
+  explicit GlobalMap(const GlobalMapConfig& config);
+
+  // A restarted process: the persisted submaps (any order) and pose graph (if one was written)
+  // give back the map as it was when they were written. Submaps newer than the pose graph are
+  // added and optimized once (the process stopped between writing a submap and the graph).
+  static Result<std::unique_ptr<GlobalMap>> Restore(const GlobalMapConfig& config,
+                                                    std::vector<voxel::Submap> submaps,
+                                                    const std::optional<PoseGraphState>& state);
+
+  // Processes (ESDF, isosurface, ...) and adds a finished submap: a pose-graph node at its
+  // odometry pose, the spatial index, registration pairs with the submaps it overlaps. Ids must
+  // increase. Closures waiting for this submap are tried.
+  Status AddSubmap(voxel::Submap submap);
+  Status AddProcessedSubmap(ProcessedSubmap submap);
+
+  // Maps a closure to submaps by time, refines it with GICP, gates it against the current
+  // estimate and adds it to the graph; or says why not. A closure whose newer stamp lies beyond
+  // the newest submap waits (report: none yet) and is tried again as submaps arrive.
+  std::optional<LoopClosureReport> AddLoopClosure(const LoopClosureInput& closure);
+  // Reports of waiting closures decided since the last call (accepted, rejected or expired at
+  // `now`).
+  std::vector<LoopClosureReport> TakeDecidedClosures(SimTime now);
+
+  // Optimizes the pose graph and applies the result robocentrically (the newest submap keeps
+  // its odometry pose); moved submaps are re-indexed.
+  OptimizeResult Optimize();
+
+  // Brings the local area to the submaps around the sliding window's blocks (in O).
+  Result<LocalAreaUpdate> UpdateLocalArea(std::span<const voxel::BlockIndex> window_blocks_O);
+
+  // T_O_M of every submap in the current odometry frame, and its version: the pose graph's,
+  // which increases with every new node and optimization and is persisted with the graph.
+  const std::map<uint32_t, Pose4Dof>& poses() const { return poses_; }
+  uint64_t pose_version() const { return graph_.version(); }
+  const std::map<uint32_t, ProcessedSubmap>& submaps() const { return submaps_; }
+  const SpatialIndex& spatial_index() const { return index_; }
+  const PoseGraph& pose_graph() const { return graph_; }
+  const LocalArea& local_area() const { return local_area_; }
+  // The paper's "No Local Area" alternative: the same questions asked of the submaps directly.
+  SubmapQuery DirectQuery() const;
+  PoseGraphState State() const { return graph_.State(); }
+  const GlobalMapStats& stats() const { return stats_; }
+  size_t waiting_closures() const { return waiting_.size(); }
+
+ private:
+  std::optional<LoopClosureReport> TryLoopClosure(const LoopClosureInput& closure);
+  void SetPoses(std::map<uint32_t, Pose4Dof> poses);
+  Status UpdateRegistrationPairs();
+  double PathLengthM(uint32_t id_a, uint32_t id_b) const;
+
+  GlobalMapConfig config_;
+  std::map<uint32_t, ProcessedSubmap> submaps_;  // node addresses stay put (the graph keeps them)
+  SpatialIndex index_;
+  PoseGraph graph_;
+  LocalArea local_area_;
+  std::map<uint32_t, Pose4Dof> poses_;
+  std::deque<LoopClosureInput> waiting_;
+  std::vector<LoopClosureReport> decided_;
+  GlobalMapStats stats_;
+};
+
+}  // namespace glocal::submaps
