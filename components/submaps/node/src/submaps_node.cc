@@ -1,12 +1,12 @@
 #include "glocal/submaps/node/submaps_node.h"
 
-#include <bit>
 #include <chrono>
 #include <filesystem>
 #include <optional>
 
 #include <spdlog/spdlog.h>
 
+#include "glocal/common/fnv.h"
 #include "glocal/submaps/node/submap_assembler.h"
 #include "glocal/submaps/persistence.h"
 #include "glocal/transport/convert.h"
@@ -43,20 +43,12 @@ constexpr uint32_t kLocalAreaMapId = 1;
 // FNV-1a over every submap id and the bits of its pose: two runs with equal hashes hold the same
 // poses bit for bit.
 uint64_t PosesHash(const std::map<uint32_t, Pose4Dof>& poses) {
-  uint64_t h = 1469598103934665603ull;
-  const auto mix = [&](uint64_t v) {
-    for (int i = 0; i < 8; ++i) {
-      h ^= (v >> (8 * i)) & 0xffu;
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a h;
   for (const auto& [id, p] : poses) {
-    mix(id);
-    for (double d : {p.position().x(), p.position().y(), p.position().z(), p.yaw()}) {
-      mix(std::bit_cast<uint64_t>(d));
-    }
+    h.Add(uint64_t{id});
+    for (double d : {p.position().x(), p.position().y(), p.position().z(), p.yaw()}) h.Add(d);
   }
-  return h;
+  return h.value();
 }
 
 double Ms(std::chrono::steady_clock::duration d) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "glocal/common/fnv.h"
+
 namespace glocal::voxel::wire {
 
 namespace mapping = glocal_msgs::mapping;
@@ -165,25 +167,9 @@ void ApplyBatch(const EsdfBatch& batch, voxel::EsdfLayer& layer) {
 
 namespace {
 
-class Fnv {
- public:
-  void Add(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void Add(const T& v) {
-    Add(&v, sizeof(v));
-  }
-  uint64_t value() const { return h_; }
-
- private:
-  uint64_t h_ = 1469598103934665603ull;
-};
-
 template <class Layer, class AddVoxel>
 uint64_t Hash(const Layer& layer, AddVoxel&& add_voxel) {
-  Fnv fnv;
+  Fnv1a fnv;
   for (const voxel::BlockIndex& b : layer.SortedBlocks()) {
     fnv.Add(b.x());
     fnv.Add(b.y());
@@ -196,19 +182,19 @@ uint64_t Hash(const Layer& layer, AddVoxel&& add_voxel) {
 }  // namespace
 
 uint64_t WireHash(const voxel::TsdfLayer& layer) {
-  return Hash(layer, [](Fnv& f, const voxel::TsdfVoxel& v) {
+  return Hash(layer, [](Fnv1a& f, const voxel::TsdfVoxel& v) {
     f.Add(v.distance_m());
     f.Add(v.weight_value());
   });
 }
 uint64_t WireHash(const TsdfWireLayer& layer) {
-  return Hash(layer, [](Fnv& f, const TsdfWireVoxel& v) {
+  return Hash(layer, [](Fnv1a& f, const TsdfWireVoxel& v) {
     f.Add(v.distance_m);
     f.Add(v.weight);
   });
 }
 uint64_t WireHash(const voxel::EsdfLayer& layer) {
-  return Hash(layer, [](Fnv& f, const voxel::EsdfVoxel& v) {
+  return Hash(layer, [](Fnv1a& f, const voxel::EsdfVoxel& v) {
     f.Add(v.distance_m);
     f.Add(v.conservative_distance_m);
     f.Add(static_cast<uint8_t>(v.state));
