@@ -398,6 +398,17 @@ Status LockstepMember::FinishStep(const Tick& tick, std::chrono::nanoseconds ack
       return Error{"member " + d.name + " step " + std::to_string(tick.step) + ": " + s.reason()};
     }
   }
+  // A member that (re)joined a running clock may take a tick before its StepDone writer has
+  // matched the clock's reader; a volatile sample written then would be lost and the clock would
+  // wait for it forever.
+  const auto match_deadline = std::chrono::steady_clock::now() + ack_timeout;
+  while (d.step_done->matched_readers() == 0) {
+    if (std::chrono::steady_clock::now() > match_deadline) {
+      return Error{"member " + d.name + " step " + std::to_string(tick.step) +
+                   ": the clock's step-done reader never matched"};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   msg::StepDone done;
   done.member(d.name);
   done.step(tick.step);
