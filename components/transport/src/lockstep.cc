@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -22,6 +23,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr auto kPollInterval = std::chrono::milliseconds(20);
+// A lockstep member re-sends its StepDone when no next tick came this long after it.
+constexpr auto kStepDoneResend = std::chrono::milliseconds(500);
 
 EndpointOptions InfraStream() {
   EndpointOptions o;
@@ -293,6 +296,12 @@ struct LockstepMember::Impl {
   bool clock_seen = false;
   uint64_t announced_changes = ~uint64_t{0};
   uint64_t skipped = 0;
+  // The last lockstep StepDone, re-sent while no next tick comes: a member that (re)joined a
+  // running clock can write its first StepDone before the clock's reader has matched its writer
+  // (the writer side may match first), and a volatile reader drops what was written before it
+  // matched, so the clock would wait for that step forever. The clock takes duplicates as one.
+  std::optional<msg::StepDone> unconfirmed_done;
+  Clock::time_point done_sent;
 
   explicit Impl(Participant& p) : participant(p) {}
 
@@ -375,8 +384,13 @@ Result<std::optional<Tick>> LockstepMember::NextTick(std::stop_token stop) {
       if (d.clock_seen && d.clock->matched_writers() == 0) {
         return Error{"member " + d.name + ": the clock publisher disappeared"};
       }
+      if (d.unconfirmed_done && Clock::now() - d.done_sent > kStepDoneResend) {
+        if (Status s = d.step_done->Write(*d.unconfirmed_done); !s.ok()) return Error{s.reason()};
+        d.done_sent = Clock::now();
+      }
       continue;
     }
+    d.unconfirmed_done.reset();
     // Realtime ticks can queue up behind a slow step: run the newest, count the rest.
     d.skipped += ticks.size() - 1;
     const msg::Clock& t = *ticks.back();
@@ -398,23 +412,17 @@ Status LockstepMember::FinishStep(const Tick& tick, std::chrono::nanoseconds ack
       return Error{"member " + d.name + " step " + std::to_string(tick.step) + ": " + s.reason()};
     }
   }
-  // A member that (re)joined a running clock may take a tick before its StepDone writer has
-  // matched the clock's reader; a volatile sample written then would be lost and the clock would
-  // wait for it forever.
-  const auto match_deadline = std::chrono::steady_clock::now() + ack_timeout;
-  while (d.step_done->matched_readers() == 0) {
-    if (std::chrono::steady_clock::now() > match_deadline) {
-      return Error{"member " + d.name + " step " + std::to_string(tick.step) +
-                   ": the clock's step-done reader never matched"};
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
   msg::StepDone done;
   done.member(d.name);
   done.step(tick.step);
   done.end_run(!end_reason.empty());
   done.end_reason(end_reason.substr(0, 255));
-  return d.step_done->Write(done);
+  if (Status s = d.step_done->Write(done); !s.ok()) return s;
+  if (tick.lockstep) {
+    d.unconfirmed_done = done;
+    d.done_sent = Clock::now();
+  }
+  return Status::Ok();
 }
 
 }  // namespace glocal::transport

@@ -309,6 +309,11 @@ TEST(ZeroCopyTest, FourMegabyteBatchCrossesProcessesInPlace) {
       glocal_msgs::common::Header done;
       done.seq(kDone);
       ASSERT_TRUE((*control)->Write(done).ok());
+      // Deleting the writer before the writer process has acknowledged DONE
+      // could lose it (seen on a loaded machine: the writer waited out its
+      // deadline).
+      ASSERT_TRUE((*control)->WaitForAcknowledgments(kTimeout).ok())
+          << "the writer process never acknowledged DONE";
     }
   } // reader participant destroyed
 
