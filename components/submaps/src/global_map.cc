@@ -38,6 +38,7 @@ nlohmann::json GlobalMapStats::ToJson() const {
           {"rehashed", rehashed},
           {"processing_s", processing_s},
           {"optimization_s", optimization_s},
+          {"adopt_s", adopt_s},
           {"local_area_s", local_area_s}};
 }
 
@@ -48,6 +49,10 @@ GlobalMap::GlobalMap(const GlobalMapConfig& config)
       local_area_(config.layer, config.local_area) {
   const ConfigErrors errors = ValidateConfig(config_, "global_map");
   if (!errors.ok()) Die("invalid GlobalMapConfig:\n" + errors.ToString());
+}
+
+GlobalMap::~GlobalMap() {
+  if (solve_.valid()) solve_.wait();
 }
 
 Result<std::unique_ptr<GlobalMap>> GlobalMap::Restore(const GlobalMapConfig& config,
@@ -86,7 +91,8 @@ Result<std::unique_ptr<GlobalMap>> GlobalMap::Restore(const GlobalMapConfig& con
   map->stats_.submaps = map->submaps_.size();
   map->SetPoses(map->graph_.PosesInOdometry());
   if (Status st = map->UpdateRegistrationPairs(); !st.ok()) return Error{st.reason()};
-  if (added) map->Optimize();
+  map->solved_state_ = *state;
+  map->changed_ = added || state->loop_closures_optimized < state->loop_closures.size();
   return map;
 }
 
@@ -113,6 +119,7 @@ Status GlobalMap::AddProcessedSubmap(ProcessedSubmap submap) {
     return s;
   }
   ++stats_.submaps;
+  changed_ = true;
   SetPoses(graph_.PosesInOdometry());
   if (Status s = UpdateRegistrationPairs(); !s.ok()) return s;
   // Closures that were waiting for this submap.
@@ -192,6 +199,7 @@ std::optional<LoopClosureReport> GlobalMap::TryLoopClosure(const LoopClosureInpu
   }
   if (Status s = graph_.AddLoopClosure(verified); !s.ok()) return reject(s.reason());
   ++stats_.loop_closures_accepted;
+  changed_ = true;
   return report;
 }
 
@@ -238,14 +246,38 @@ double GlobalMap::PathLengthM(uint32_t id_a, uint32_t id_b) const {
 }
 
 OptimizeResult GlobalMap::Optimize() {
+  StartOptimization();
+  return FinishOptimization();
+}
+
+void GlobalMap::StartOptimization() {
+  if (solve_.valid()) Die("GlobalMap::StartOptimization: a solve is running");
+  changed_ = false;
+  // The copy points at the same ProcessedSubmaps, which nothing changes once added (std::map
+  // insertions leave them in place), so the worker reads them while the owner adds new ones.
+  solve_ = std::async(std::launch::async, [graph = graph_]() mutable {
+    const auto t0 = std::chrono::steady_clock::now();
+    OptimizeResult result = graph.Optimize();
+    return Solved{.graph = std::move(graph), .result = std::move(result), .wall_s = SecondsSince(t0)};
+  });
+}
+
+OptimizeResult GlobalMap::FinishOptimization() {
+  if (!solve_.valid()) Die("GlobalMap::FinishOptimization: no solve is running");
   const auto t0 = std::chrono::steady_clock::now();
-  OptimizeResult result = graph_.Optimize();
+  Solved solved = solve_.get();
+  OptimizeResult result = std::move(solved.result);
   ++stats_.optimizations;
+  stats_.optimization_s += solved.wall_s;
+  if (result.termination == Termination::kFailed) return result;
+  if (Status s = graph_.Adopt(solved.graph); !s.ok()) Die("adopting a solve: " + s.reason());
+  solved_state_ = solved.graph.State();
+  result.version = graph_.version();
   SetPoses(graph_.PosesInOdometry());
   if (Status s = UpdateRegistrationPairs(); !s.ok()) {
     Die("registration pairs after an optimization: " + s.reason());
   }
-  stats_.optimization_s += SecondsSince(t0);
+  stats_.adopt_s += SecondsSince(t0);
   return result;
 }
 

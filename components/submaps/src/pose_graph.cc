@@ -121,6 +121,8 @@ void PoseGraphSolverConfig::Validate(ConfigErrors& e) const {
   e.Check(std::isfinite(max_time_s) && max_time_s > 0.0, "max_time_s", max_time_s,
           "must be finite and > 0");
   e.Check(num_threads >= 1, "num_threads", num_threads, "must be >= 1");
+  e.Check(active_submaps == 0 || active_submaps >= 2, "active_submaps", active_submaps,
+          "must be 0 (all) or >= 2");
   e.Check(std::isfinite(function_tolerance) && function_tolerance >= 0.0, "function_tolerance",
           function_tolerance, "must be finite and >= 0");
   e.Check(std::isfinite(parameter_tolerance) && parameter_tolerance >= 0.0, "parameter_tolerance",
@@ -232,7 +234,7 @@ Status PoseGraph::SetRegistrationPairs(std::vector<std::pair<uint32_t, uint32_t>
 }
 
 SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool with_registration,
-                             double loop_closure_loss_scale) const {
+                             double loop_closure_loss_scale, uint32_t first_moving) const {
   SolveReport report;
   const auto build_start = std::chrono::steady_clock::now();
   ceres::Problem::Options problem_options;
@@ -241,14 +243,19 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool wi
   YawWrapManifold manifold;
   ceres::Problem problem(problem_options);
 
+  const auto moves = [&](uint32_t id) { return id >= first_moving; };
   for (auto& [id, p] : parameters) {
     problem.AddParameterBlock(p.data(), kPoseParameters, &manifold);
+    // The first node defines the graph frame.
+    if (id == parameters.begin()->first || !moves(id)) {
+      problem.SetParameterBlockConstant(p.data());
+      report.edges.held_nodes += id != parameters.begin()->first;
+    }
   }
-  // The first node defines the graph frame.
-  problem.SetParameterBlockConstant(parameters.begin()->second.data());
 
   const Eigen::Matrix4d odometry_information = config_.OdometryInformation();
   for (auto it = std::next(nodes_.begin()); it != nodes_.end(); ++it) {
+    if (!moves(it->first)) continue;  // both ends held
     const Node& prev = std::prev(it)->second;
     const Pose4Dof measurement = prev.T_O_M_odometry.Inverse() * it->second.T_O_M_odometry;
     problem.AddResidualBlock(new RelativePoseCost(measurement, odometry_information), nullptr,
@@ -258,6 +265,7 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool wi
   }
 
   for (const RelativePoseEdge& edge : loop_closures_) {
+    if (!moves(edge.id_a) && !moves(edge.id_b)) continue;
     problem.AddResidualBlock(new RelativePoseCost(edge.T_a_b, edge.information),
                              new ceres::CauchyLoss(loop_closure_loss_scale),
                              parameters.at(edge.id_a).data(), parameters.at(edge.id_b).data());
@@ -265,8 +273,9 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool wi
   }
 
   if (with_registration) {
-    report.edges.registration_pairs = static_cast<int32_t>(registration_pairs_.size());
     for (const auto& [a, b] : registration_pairs_) {
+      if (!moves(a) && !moves(b)) continue;
+      ++report.edges.registration_pairs;
       for (const auto& [ref, read] : {std::pair{a, b}, std::pair{b, a}}) {
         Parameters& p_ref = parameters.at(ref);
         Parameters& p_read = parameters.at(read);
@@ -349,8 +358,8 @@ OptimizeResult PoseGraph::Optimize() {
   const bool with_registration = config_.registration.enabled && !registration_pairs_.empty();
   if (with_registration && config_.pre_optimize_new_loop_closures &&
       loop_closures_.size() > loop_closures_optimized_) {
-    result.pre_optimization =
-        Solve(parameters, /*with_registration=*/false, config_.pre_optimization_loss_scale_sigmas);
+    result.pre_optimization = Solve(parameters, /*with_registration=*/false,
+                                    config_.pre_optimization_loss_scale_sigmas, /*first_moving=*/0);
     result.build_time_s += result.pre_optimization->build_time_s;
     result.solve_time_s += result.pre_optimization->solve_time_s;
     if (result.pre_optimization->termination == Termination::kFailed) {
@@ -359,7 +368,12 @@ OptimizeResult PoseGraph::Optimize() {
       return result;
     }
   }
-  SolveReport main = Solve(parameters, with_registration, config_.loop_closure_loss_scale_sigmas);
+  // The newest active_submaps nodes move (node ids increase with age).
+  const size_t active = static_cast<size_t>(config_.solver.active_submaps);
+  const uint32_t first_moving =
+      active == 0 || nodes_.size() <= active ? 0 : std::prev(nodes_.end(), active)->first;
+  SolveReport main = Solve(parameters, with_registration, config_.loop_closure_loss_scale_sigmas,
+                           first_moving);
   result.termination = main.termination;
   result.iterations = main.iterations;
   result.initial_cost = main.initial_cost;
@@ -375,6 +389,40 @@ OptimizeResult PoseGraph::Optimize() {
   loop_closures_optimized_ = loop_closures_.size();
   result.version = ++version_;
   return result;
+}
+
+Status PoseGraph::Adopt(const PoseGraph& solved) {
+  if (solved.nodes_.size() > nodes_.size() ||
+      solved.loop_closures_.size() > loop_closures_.size()) {
+    return Error{"pose graph: the solved copy has more nodes or loop closures than this graph"};
+  }
+  auto b = nodes_.cbegin();
+  for (auto a = solved.nodes_.cbegin(); a != solved.nodes_.cend(); ++a, ++b) {
+    if (a->first != b->first || a->second.submap != b->second.submap) {
+      return Error{"pose graph: the solved copy's " + IdText(a->first) + " is not this graph's " +
+                   IdText(b->first)};
+    }
+  }
+  for (size_t i = 0; i < solved.loop_closures_.size(); ++i) {
+    if (solved.loop_closures_[i].id_a != loop_closures_[i].id_a ||
+        solved.loop_closures_[i].id_b != loop_closures_[i].id_b) {
+      return Error{"pose graph: the solved copy's loop closure " + std::to_string(i) +
+                   " is not this graph's"};
+    }
+  }
+  for (auto it = nodes_.begin(); it != nodes_.end(); ++it) {
+    const auto from = solved.nodes_.find(it->first);
+    if (from != solved.nodes_.end()) {
+      it->second.T_I_M = from->second.T_I_M;
+    } else if (it != nodes_.begin()) {
+      const Node& prev = std::prev(it)->second;
+      it->second.T_I_M = prev.T_I_M * (prev.T_O_M_odometry.Inverse() * it->second.T_O_M_odometry);
+    }
+  }
+  loop_closures_optimized_ = solved.loop_closures_optimized_;
+  edge_counts_ = solved.edge_counts_;
+  ++version_;
+  return Status::Ok();
 }
 
 std::map<uint32_t, Pose4Dof> PoseGraph::Estimates() const {

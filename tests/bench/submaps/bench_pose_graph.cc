@@ -1,9 +1,14 @@
 // Pose-graph optimization time against the number of submaps:
-//   BM_Optimize/N/C/S   one PoseGraph::Optimize from the drifted odometry estimates: N submaps,
+//   BM_Optimize/N/C/S/W one PoseGraph::Optimize from the drifted odometry estimates: N submaps,
 //                       odometry + registration edges, C = 1 adds loop closures (so the
 //                       registration-free pre-optimization runs too), S = 0 sparse normal
-//                       Cholesky, 1 sparse Schur. Each iteration optimizes a fresh copy of the
-//                       same graph (copy not timed), so every run starts from the same state.
+//                       Cholesky, 1 sparse Schur, W = solver.active_submaps (0: every submap
+//                       moves; 60, the default: only the newest 60 move in the solve with
+//                       registration, as in a running mission where the older ones were
+//                       corrected while they were new — their tile_rms_after stays at the
+//                       drifted start here, so compare W runs by time). Each iteration optimizes a
+//                       fresh copy of the same graph (copy not timed), so every run starts from
+//                       the same state.
 //
 // The graphs: the real submaps of the first 120 s of the maze route flight (20 submaps, drift
 // free) are tiled. Tile k holds a copy of every one of them under ids 20 k + j, translated by
@@ -155,6 +160,7 @@ void BM_Optimize(benchmark::State& state) {
   PoseGraphConfig config;
   config.solver.max_time_s = 120.0;
   config.solver.linear_solver = state.range(2) != 0 ? "sparse_schur" : "sparse_normal_cholesky";
+  config.solver.active_submaps = static_cast<int32_t>(state.range(3));
   PoseGraph base(config);
   for (const auto& [id, s] : scenario.submaps) {
     if (!base.AddSubmap(s).ok()) Fail("AddSubmap failed");
@@ -185,6 +191,7 @@ void BM_Optimize(benchmark::State& state) {
   state.counters["reg_blocks"] = result.edges.registration_blocks;
   state.counters["reg_points"] = static_cast<double>(result.edges.registration_points);
   state.counters["closures"] = result.edges.loop_closures;
+  state.counters["held"] = result.edges.held_nodes;
   state.counters["iterations"] = result.iterations;
   state.counters["pre_iterations"] = pre_iterations;
   state.counters["build_s"] = result.build_time_s;
@@ -198,15 +205,19 @@ void BM_Optimize(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Optimize)
-    ->ArgNames({"submaps", "closures", "schur"})
-    ->Args({10, 0, 0})
-    ->Args({10, 1, 0})
-    ->Args({100, 0, 0})
-    ->Args({100, 1, 0})
-    ->Args({100, 1, 1})
-    ->Args({500, 0, 0})
-    ->Args({500, 1, 0})
-    ->Args({500, 1, 1})
+    ->ArgNames({"submaps", "closures", "schur", "window"})
+    ->Args({10, 0, 0, 0})
+    ->Args({10, 1, 0, 0})
+    ->Args({100, 0, 0, 0})
+    ->Args({100, 1, 0, 0})
+    ->Args({100, 1, 1, 0})
+    ->Args({500, 0, 0, 0})
+    ->Args({500, 1, 0, 0})
+    ->Args({500, 1, 1, 0})
+    ->Args({100, 0, 0, 60})
+    ->Args({100, 1, 0, 60})
+    ->Args({500, 0, 0, 60})
+    ->Args({500, 1, 0, 60})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -161,6 +161,10 @@ TEST(GlobalMap, RestoredMapContinuesExactlyAsTheOriginal) {
       GlobalMap::Restore(GlobalMapConfig{}, persisted, state);
   ASSERT_TRUE(restored.ok()) << restored.reason();
   GlobalMap& copy = **restored;
+  // The submap newer than the persisted graph is back, waiting for the solve it was in.
+  ASSERT_TRUE(copy.needs_optimization());
+  copy.Optimize();
+  EXPECT_EQ(copy.pose_version(), original.pose_version());
   ASSERT_EQ(copy.poses().size(), original.poses().size());
   for (const auto& [id, pose] : original.poses()) {
     EXPECT_TRUE(copy.poses().at(id).IsApprox(pose, 0.0)) << "submap " << id;
@@ -178,6 +182,57 @@ TEST(GlobalMap, RestoredMapContinuesExactlyAsTheOriginal) {
     EXPECT_TRUE(copy.poses().at(id).IsApprox(pose, 0.0))
         << "submap " << id << ": " << copy.poses().at(id).position().transpose() << " vs "
         << pose.position().transpose();
+  }
+}
+
+// A solve in the background while submaps keep arriving gives exactly what stopping intake for
+// the solve would: the submaps added meanwhile are chained on the solved estimates.
+TEST(GlobalMap, SubmapsAddedDuringABackgroundSolveEqualAddingThemAfterIt) {
+  const auto& maze = test::MazeSubmaps();
+  const std::vector<voxel::Submap> drifted = Drifted(maze, 13);
+  const size_t n = drifted.size();
+  ASSERT_GE(n, 6u);
+  GlobalMap background(GlobalMapConfig{});
+  GlobalMap blocking(GlobalMapConfig{});
+  for (size_t i = 0; i + 3 < n; ++i) {
+    ASSERT_TRUE(background.AddSubmap(voxel::Submap(drifted[i])).ok());
+    ASSERT_TRUE(blocking.AddSubmap(voxel::Submap(drifted[i])).ok());
+  }
+  EXPECT_TRUE(background.needs_optimization());
+  background.StartOptimization();
+  EXPECT_TRUE(background.solving());
+  EXPECT_FALSE(background.needs_optimization());
+  const OptimizeResult expected = blocking.Optimize();
+  for (size_t i = n - 3; i < n; ++i) {
+    ASSERT_TRUE(background.AddSubmap(voxel::Submap(drifted[i])).ok());
+    ASSERT_TRUE(blocking.AddSubmap(voxel::Submap(drifted[i])).ok());
+  }
+  EXPECT_TRUE(background.needs_optimization());
+  const OptimizeResult result = background.FinishOptimization();
+  EXPECT_FALSE(background.solving());
+  EXPECT_EQ(result.edges, expected.edges);
+  EXPECT_EQ(result.final_cost, expected.final_cost);
+  EXPECT_EQ(background.pose_version(), blocking.pose_version());
+  ASSERT_EQ(background.poses().size(), n);
+  for (const auto& [id, pose] : blocking.poses()) {
+    EXPECT_TRUE(background.poses().at(id).IsApprox(pose, 0.0)) << "submap " << id;
+  }
+  // What is persisted is the graph as the solve left it: the three newer submaps come back from
+  // their own files, and a restore continues exactly like the original.
+  EXPECT_EQ(background.State().nodes.size(), n - 3);
+  std::vector<voxel::Submap> persisted(drifted.begin(), drifted.end());
+  Result<std::unique_ptr<GlobalMap>> restored =
+      GlobalMap::Restore(GlobalMapConfig{}, persisted, background.State());
+  ASSERT_TRUE(restored.ok()) << restored.reason();
+  EXPECT_TRUE((*restored)->needs_optimization());
+  EXPECT_EQ((*restored)->pose_version(), background.pose_version());
+  for (const auto& [id, pose] : background.poses()) {
+    EXPECT_TRUE((*restored)->poses().at(id).IsApprox(pose, 0.0)) << "submap " << id;
+  }
+  background.Optimize();
+  (*restored)->Optimize();
+  for (const auto& [id, pose] : background.poses()) {
+    EXPECT_TRUE((*restored)->poses().at(id).IsApprox(pose, 0.0)) << "submap " << id;
   }
 }
 

@@ -488,5 +488,93 @@ TEST(PoseGraph, SparseSchurGivesTheSameMap) {
   }
 }
 
+// solver.active_submaps: the registration solve moves only the newest submaps; older ones keep
+// their estimates bit for bit and edges between two of them are left out.
+TEST(PoseGraph, WindowedSolveMovesOnlyTheNewestSubmaps) {
+  PoseGraphConfig config;
+  config.solver.active_submaps = 4;
+  PoseGraph graph = BuildGraph(config);
+  ASSERT_GE(graph.num_nodes(), 8u);
+  const std::map<uint32_t, Pose4Dof> before = graph.Estimates();
+  const uint32_t first_moving = std::prev(before.end(), 4)->first;
+  const OptimizeResult result = graph.Optimize();
+  ASSERT_NE(result.termination, Termination::kFailed) << result.message;
+  EXPECT_EQ(result.edges.held_nodes, static_cast<int32_t>(graph.num_nodes()) - 4 - 1);
+  EXPECT_EQ(result.edges.odometry, 4);  // the four moving nodes' edges to their predecessors
+  size_t pairs_with_a_moving_end = 0;
+  for (const auto& [a, b] : OverlappingPairs(Flight().submaps, before)) {
+    pairs_with_a_moving_end += a >= first_moving || b >= first_moving;
+  }
+  EXPECT_EQ(result.edges.registration_pairs, static_cast<int32_t>(pairs_with_a_moving_end));
+  const std::map<uint32_t, Pose4Dof> after = graph.Estimates();
+  for (const auto& [id, pose] : before) {
+    if (id < first_moving) {
+      EXPECT_EQ(pose.position(), after.at(id).position()) << "held submap " << id;
+      EXPECT_EQ(pose.yaw(), after.at(id).yaw()) << "held submap " << id;
+    } else {
+      EXPECT_FALSE(pose.IsApprox(after.at(id), 1e-6)) << "moving submap " << id;
+    }
+  }
+}
+
+// As the global map runs it: a solve after every new submap. With a window of 4 the drift is
+// corrected about as well as with every submap moving (the held ones were corrected while they
+// were new). Measured: odometry 0.66 m rms, all moving 0.032 m, window of 4 0.027 m.
+TEST(PoseGraph, IncrementalWindowedSolvesReduceDriftLikeFullSolves) {
+  std::map<std::string, test::PoseErrors> errors;
+  for (const int32_t active : {0, 4}) {
+    PoseGraphConfig config;
+    config.solver.active_submaps = active;
+    PoseGraph graph(config);
+    for (const auto& [id, s] : Flight().submaps) {
+      ASSERT_TRUE(graph.AddSubmap(s).ok());
+      ASSERT_TRUE(
+          graph.SetRegistrationPairs(OverlappingPairs(Flight().submaps, graph.Estimates())).ok());
+      const OptimizeResult result = graph.Optimize();
+      ASSERT_NE(result.termination, Termination::kFailed) << result.message;
+      EXPECT_NE(result.termination, Termination::kTimeCap) << result.message;
+    }
+    errors[active == 0 ? "all moving" : "window of 4"] =
+        test::Compare(InIdOrder(graph.Estimates()), Flight().truth);
+  }
+  std::vector<Pose4Dof> odometry;
+  for (const auto& [id, s] : Flight().submaps) odometry.push_back(s.submap.T_O_M);
+  const test::PoseErrors before = test::Compare(odometry, Flight().truth);
+  Print("odometry", before);
+  for (const auto& [label, e] : errors) Print(label.c_str(), e);
+  EXPECT_LT(errors.at("window of 4").rms_position_m, 0.25 * before.rms_position_m);
+  EXPECT_LT(errors.at("window of 4").rms_position_m, 2.0 * errors.at("all moving").rms_position_m);
+}
+
+// New loop closures: the registration-free pre-optimization moves every submap, the window
+// applies only to the solve with registration after it.
+TEST(PoseGraph, PreOptimizationMovesEverySubmapDespiteTheWindow) {
+  PoseGraphConfig config;
+  config.solver.active_submaps = 3;
+  PoseGraph graph = BuildGraph(config);
+  const std::vector<RelativePoseEdge> closures = TrueLoopClosures(graph, 3);
+  ASSERT_FALSE(closures.empty());
+  for (const RelativePoseEdge& edge : closures) ASSERT_TRUE(graph.AddLoopClosure(edge).ok());
+  const std::map<uint32_t, Pose4Dof> before = graph.Estimates();
+  const OptimizeResult result = graph.Optimize();
+  ASSERT_TRUE(result.pre_optimization.has_value());
+  EXPECT_EQ(result.pre_optimization->edges.held_nodes, 0);
+  EXPECT_EQ(result.edges.held_nodes, static_cast<int32_t>(graph.num_nodes()) - 3 - 1);
+  const uint32_t oldest_moved = std::next(before.begin())->first;
+  EXPECT_FALSE(before.at(oldest_moved).IsApprox(graph.Estimates().at(oldest_moved), 1e-6));
+}
+
+TEST(PoseGraph, AdoptRejectsACopyThatIsNotAPrefix) {
+  PoseGraph graph = BuildGraph(PoseGraphConfig{}, 5);
+  PoseGraph other = BuildGraph(PoseGraphConfig{}, 6);  // one node more
+  EXPECT_FALSE(graph.Adopt(other).ok());
+  PoseGraph solved = graph;
+  ASSERT_NE(solved.Optimize().termination, Termination::kFailed);
+  const uint64_t version = graph.version();
+  ASSERT_TRUE(graph.Adopt(solved).ok());
+  EXPECT_EQ(graph.version(), version + 1);
+  ExpectBitIdentical(graph.Estimates(), solved.Estimates());
+}
+
 }  // namespace
 }  // namespace glocal::submaps

@@ -1,5 +1,6 @@
 #include "glocal/submaps/node/submaps_node.h"
 
+#include <cmath>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -25,6 +26,8 @@ namespace glocal::submaps {
 void SubmapsConfig::Validate(ConfigErrors& e) const {
   e.Check(max_batches_per_step >= 1, "max_batches_per_step", max_batches_per_step,
           "must be >= 1");
+  e.Check(std::isfinite(solve_latency_s) && solve_latency_s >= 0.0, "solve_latency_s",
+          solve_latency_s, "must be finite and >= 0");
 }
 
 namespace {
@@ -99,7 +102,6 @@ class SubmapsNode final : public transport::Node {
       window_changed = true;
     }
 
-    bool graph_changed = false;
     for (voxel::Submap& s : assembler_.TakeComplete()) {
       // Persisted before anything else: a crash from here on loses nothing.
       if (store_) {
@@ -112,7 +114,6 @@ class SubmapsNode final : public transport::Node {
         continue;
       }
       add_ms_ += Ms(std::chrono::steady_clock::now() - t0);
-      graph_changed = true;
     }
     for (const auto& c : e_.closures->TakeBefore(tick.time)) {
       LoopClosureInput in;
@@ -123,22 +124,16 @@ class SubmapsNode final : public transport::Node {
           c->information().data());
       in.T_B_S = transport::FromWire(c->T_B_S());
       in.received = tick.time;
-      if (std::optional<LoopClosureReport> r = map_->AddLoopClosure(in)) {
-        graph_changed |= Note(*r);
-      }
+      if (std::optional<LoopClosureReport> r = map_->AddLoopClosure(in)) Note(*r);
     }
-    for (const LoopClosureReport& r : map_->TakeDecidedClosures(tick.time)) {
-      graph_changed |= Note(r);
-    }
+    for (const LoopClosureReport& r : map_->TakeDecidedClosures(tick.time)) Note(r);
 
-    if (graph_changed) {
-      const OptimizeResult result = map_->Optimize();
-      optimize_ms_ += result.solve_time_s * 1e3;
-      max_optimize_ms_ = std::max(max_optimize_ms_, result.solve_time_s * 1e3);
-      last_termination_ = std::string(ToString(result.termination));
-      if (store_) {
-        if (Status st = store_->WritePoseGraph(map_->State()); !st.ok()) return st;
-      }
+    if (map_->solving() && tick.time >= solve_due_) {
+      if (Status s = FinishSolve(); !s.ok()) return s;
+    }
+    if (!map_->solving() && map_->needs_optimization()) {
+      map_->StartOptimization();
+      solve_due_ = tick.time + SimTime::FromSeconds(config_.solve_latency_s);
     }
     if (map_->pose_version() != published_version_ && !map_->poses().empty()) {
       if (Status s = PublishPoses(tick.time); !s.ok()) return s;
@@ -162,6 +157,9 @@ class SubmapsNode final : public transport::Node {
 
   // The global map at its final poses, merged, for people to look at.
   Status Finish() override {
+    if (map_->solving()) {
+      if (Status s = FinishSolve(); !s.ok()) return s;
+    }
     if (run_dir_.empty() || map_->submaps().empty()) return Status::Ok();
     const std::filesystem::path dir = run_dir_ / "maps";
     std::error_code ec;
@@ -197,6 +195,9 @@ class SubmapsNode final : public transport::Node {
             {"add_submap_ms", add_ms_},
             {"optimize_ms", optimize_ms_},
             {"max_optimize_ms", max_optimize_ms_},
+            {"solve_wait_ms", solve_wait_ms_},
+            {"max_solve_wait_ms", max_solve_wait_ms_},
+            {"held_submaps", held_submaps_},
             {"last_termination", last_termination_},
             {"local_area_ms", local_area_ms_},
             {"local_area_blocks", map_->local_area().layer().num_blocks()},
@@ -204,8 +205,28 @@ class SubmapsNode final : public transport::Node {
   }
 
  private:
-  // Logs a decided closure; true if it entered the graph.
-  bool Note(const LoopClosureReport& r) {
+  // Waits for the running solve (the step's only wait on it), applies it and persists the graph.
+  Status FinishSolve() {
+    const auto t0 = std::chrono::steady_clock::now();
+    const OptimizeResult result = map_->FinishOptimization();
+    const double wait_ms = Ms(std::chrono::steady_clock::now() - t0);
+    solve_wait_ms_ += wait_ms;
+    max_solve_wait_ms_ = std::max(max_solve_wait_ms_, wait_ms);
+    optimize_ms_ += result.solve_time_s * 1e3;
+    max_optimize_ms_ = std::max(max_optimize_ms_, result.solve_time_s * 1e3);
+    held_submaps_ = result.edges.held_nodes;
+    last_termination_ = std::string(ToString(result.termination));
+    if (result.termination == Termination::kTimeCap) {
+      spdlog::warn("submaps: a pose-graph solve hit the {} s time cap (the map now depends on the "
+                   "machine's speed)",
+                   config_.map.pose_graph.solver.max_time_s);
+    }
+    if (store_) return store_->WritePoseGraph(map_->State());
+    return Status::Ok();
+  }
+
+  // Logs a decided closure.
+  void Note(const LoopClosureReport& r) {
     nlohmann::json j = {{"stamp_a_s", r.stamp_a.seconds()},
                         {"stamp_b_s", r.stamp_b.seconds()},
                         {"accepted", r.accepted()}};
@@ -221,7 +242,6 @@ class SubmapsNode final : public transport::Node {
     spdlog::info("submaps: loop closure {:.1f} s -> {:.1f} s {}", r.stamp_a.seconds(),
                  r.stamp_b.seconds(), r.accepted() ? "accepted" : "rejected: " + r.error);
     closures_.push_back(std::move(j));
-    return r.accepted();
   }
 
   Status PublishPoses(SimTime stamp) {
@@ -256,7 +276,10 @@ class SubmapsNode final : public transport::Node {
   uint64_t overwritten_ = 0;
   size_t restored_submaps_ = 0;
   nlohmann::json closures_ = nlohmann::json::array();
+  SimTime solve_due_;
+  int32_t held_submaps_ = 0;
   double add_ms_ = 0.0, optimize_ms_ = 0.0, max_optimize_ms_ = 0.0, local_area_ms_ = 0.0;
+  double solve_wait_ms_ = 0.0, max_solve_wait_ms_ = 0.0;
   std::string last_termination_;
 };
 

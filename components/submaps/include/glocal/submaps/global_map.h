@@ -3,10 +3,13 @@
 // The global map (paper §"Global Map", §"Local Area"): the collection of finished submaps, their
 // spatial index, the pose graph that bends them, loop closures verified before they enter it,
 // and the local area merged from the submaps around the sliding window. One owner calls
-// everything (the submaps node's worker thread); nothing here is thread-safe.
+// everything (the submaps node's worker thread); nothing here is thread-safe, except that a
+// pose-graph solve runs on a thread of its own (StartOptimization / FinishOptimization) on a copy
+// of the graph while the owner goes on adding submaps and closures.
 
 #include <cstdint>
 #include <deque>
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -85,7 +88,8 @@ struct GlobalMapStats {
   uint64_t optimizations = 0;
   uint64_t rehashed = 0;  // submaps re-inserted in the spatial index after moving
   double processing_s = 0.0;
-  double optimization_s = 0.0;
+  double optimization_s = 0.0;  // wall time of the solves (on their worker thread)
+  double adopt_s = 0.0;         // waiting for solves and applying their results
   double local_area_s = 0.0;
   nlohmann::json ToJson() const;
 };
@@ -94,10 +98,14 @@ class GlobalMap {
  public:
   // The config must be valid (ValidateConfig); an invalid one aborts with its errors.
   explicit GlobalMap(const GlobalMapConfig& config);
+  // Waits for a running solve.
+  ~GlobalMap();
+  GlobalMap(const GlobalMap&) = delete;
+  GlobalMap& operator=(const GlobalMap&) = delete;
 
   // A restarted process: the persisted submaps (any order) and pose graph (if one was written)
   // give back the map as it was when they were written. Submaps newer than the pose graph are
-  // added and optimized once (the process stopped between writing a submap and the graph).
+  // added as they were (needs_optimization() is then true: the next solve includes them).
   static Result<std::unique_ptr<GlobalMap>> Restore(const GlobalMapConfig& config,
                                                     std::vector<voxel::Submap> submaps,
                                                     const std::optional<PoseGraphState>& state);
@@ -117,8 +125,23 @@ class GlobalMap {
   std::vector<LoopClosureReport> TakeDecidedClosures(SimTime now);
 
   // Optimizes the pose graph and applies the result robocentrically (the newest submap keeps
-  // its odometry pose); moved submaps are re-indexed.
+  // its odometry pose); moved submaps are re-indexed. The same as StartOptimization followed by
+  // FinishOptimization.
   OptimizeResult Optimize();
+
+  // A solve in the background: StartOptimization copies the pose graph (with its registration
+  // pairs) and solves the copy on a worker thread; submaps and closures keep arriving in the
+  // meantime. FinishOptimization waits for it and adopts the result (PoseGraph::Adopt: submaps
+  // added during the solve are chained on the new estimates), then re-indexes and updates the
+  // registration pairs. Which inputs a solve gets depends only on when these are called, so a
+  // caller that calls them at fixed (simulated) times gets the same map every run.
+  // StartOptimization aborts if a solve is running; FinishOptimization if none is.
+  void StartOptimization();
+  OptimizeResult FinishOptimization();
+  bool solving() const { return solve_.valid(); }
+  // A submap or an accepted closure arrived since the last solve started (also after a restore
+  // that added submaps newer than the persisted pose graph).
+  bool needs_optimization() const { return changed_; }
 
   // Brings the local area to the submaps around the sliding window's blocks (in O).
   Result<LocalAreaUpdate> UpdateLocalArea(std::span<const voxel::BlockIndex> window_blocks_O);
@@ -133,7 +156,10 @@ class GlobalMap {
   const LocalArea& local_area() const { return local_area_; }
   // The paper's "No Local Area" alternative: the same questions asked of the submaps directly.
   SubmapQuery DirectQuery() const;
-  PoseGraphState State() const { return graph_.State(); }
+  // What to persist: the pose graph as the last solve left it (before any solve: as it is).
+  // Submaps added since are persisted as submap files and Restore adds them again, chained as
+  // they were; loop closures accepted since the last solve started are not in it.
+  PoseGraphState State() const { return solved_state_ ? *solved_state_ : graph_.State(); }
   const GlobalMapStats& stats() const { return stats_; }
   size_t waiting_closures() const { return waiting_.size(); }
 
@@ -152,6 +178,14 @@ class GlobalMap {
   std::deque<LoopClosureInput> waiting_;
   std::vector<LoopClosureReport> decided_;
   GlobalMapStats stats_;
+  bool changed_ = false;
+  struct Solved {
+    PoseGraph graph;
+    OptimizeResult result;
+    double wall_s = 0.0;
+  };
+  std::future<Solved> solve_;
+  std::optional<PoseGraphState> solved_state_;
 };
 
 }  // namespace glocal::submaps

@@ -79,6 +79,13 @@ struct PoseGraphSolverConfig {
   double parameter_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   std::string linear_solver = "sparse_normal_cholesky";  // sparse_normal_cholesky | sparse_schur
+  // The solve with registration edges moves only the newest this many submaps (0: all); older
+  // ones are held at their estimates and still anchor the newer ones through the odometry,
+  // loop-closure and registration edges they share. This bounds the cost of a solve by the
+  // window instead of the mission (registration points dominate it), so solves stay inside the
+  // iteration limit and deterministic on long missions. The registration-free pre-optimization
+  // after new loop closures always moves every submap (it is cheap: 4 parameters per node).
+  int32_t active_submaps = 60;
 
   template <class V>
   void VisitFields(V& v) {
@@ -89,6 +96,8 @@ struct PoseGraphSolverConfig {
     v("parameter_tolerance", parameter_tolerance, "relative step size that ends a solve");
     v("gradient_tolerance", gradient_tolerance, "max-norm of the gradient that ends a solve");
     v("linear_solver", linear_solver, "sparse_normal_cholesky | sparse_schur");
+    v("active_submaps", active_submaps,
+      "the solve with registration moves only the newest this many submaps (0: all)");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -145,10 +154,11 @@ std::string_view ToString(Termination termination);
 struct EdgeCounts {
   int32_t odometry = 0;
   int32_t loop_closures = 0;
-  int32_t registration_pairs = 0;    // overlapping pairs given by SetRegistrationPairs
+  int32_t registration_pairs = 0;    // pairs of SetRegistrationPairs with a moving end
   int32_t registration_blocks = 0;   // directed pairs with a residual block (two per pair at most)
   int32_t registration_skipped = 0;  // directed pairs below min_correspondences
   int64_t registration_points = 0;   // residuals of the registration blocks
+  int32_t held_nodes = 0;  // nodes held at their estimates (older than solver.active_submaps)
   bool operator==(const EdgeCounts&) const = default;
 };
 
@@ -217,6 +227,13 @@ class PoseGraph {
   // maze flight: 1.6 m rms error at 3 sigma, 0.04 m at 1 sigma; see pose_graph_test.cc).
   OptimizeResult Optimize();
 
+  // Takes the estimates of `solved`, a copy of this graph optimized while this one went on
+  // (the global map's solve runs on a worker thread): its nodes and loop closures must be a
+  // prefix of this graph's. Nodes added since are chained on the adopted estimates as AddSubmap
+  // would have chained them (T_I_prev * odometry step), so the result equals stopping intake,
+  // optimizing and adding them again. The version increases once.
+  Status Adopt(const PoseGraph& solved);
+
   // T_I_M of every node, by id.
   std::map<uint32_t, Pose4Dof> Estimates() const;
   // Robocentric write-back (reference §3.4): T_O_Mi = T_O_last * T_I_last^-1 * T_I_Mi, so the
@@ -248,8 +265,10 @@ class PoseGraph {
     Pose4Dof T_I_M;
   };
   Status CheckLoopClosure(const RelativePoseEdge& edge) const;
+  // Nodes with ids below `first_moving` (and the first node) are held constant; edges between
+  // two held nodes are left out.
   SolveReport Solve(std::map<uint32_t, std::array<double, 4>>& parameters, bool with_registration,
-                    double loop_closure_loss_scale) const;
+                    double loop_closure_loss_scale, uint32_t first_moving) const;
 
   PoseGraphConfig config_;
   std::map<uint32_t, Node> nodes_;

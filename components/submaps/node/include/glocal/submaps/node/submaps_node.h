@@ -15,10 +15,17 @@ struct SubmapsConfig {
   // Every finished submap and every pose-graph change is written to <run folder>/submaps, and a
   // restarted process resumes from there.
   bool persist = true;
+  // A pose-graph solve starts when a submap or a closure arrived and none is running, runs on its
+  // own thread while submaps keep coming in, and its result is applied at the first step at least
+  // this long (simulated time) after it started: the node waits there if it is not done yet.
+  // Applying at a fixed simulated time keeps lockstep runs identical however fast the machine.
+  double solve_latency_s = 2.0;
 
   template <class V>
   void VisitFields(V& v) {
     v("map", map, "the global map");
+    v("solve_latency_s", solve_latency_s,
+      "a pose-graph solve is applied this long (sim time) after it started");
     v("max_batches_per_step", max_batches_per_step, "local-area block batches per step");
     v("persist", persist, "write submaps and the pose graph to the run folder, resume from it");
   }
