@@ -10,6 +10,9 @@
 
 #include <cctype>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <stop_token>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -623,8 +626,32 @@ class RoundTrip : public ::testing::TestWithParam<Case> {
   static inline std::unique_ptr<Participant> participant_;
 };
 
+// A case takes seconds; one that hangs (seen once in CI, inside the DDS library, never
+// reproduced) is reported with every thread's stack, for the next look at it, and ends the test
+// long before ctest's timeout would.
+class HangWatchdog {
+ public:
+  explicit HangWatchdog(std::string what, std::chrono::seconds limit)
+      : thread_([what = std::move(what), limit](std::stop_token stop) {
+          std::mutex m;
+          std::condition_variable_any cv;
+          std::unique_lock lock(m);
+          if (cv.wait_for(lock, stop, limit, [] { return false; }) || stop.stop_requested()) return;
+          std::cerr << what << ": still running after " << limit.count()
+                    << " s; the stacks of this process:" << std::endl;
+          const std::string gdb = "gdb -p " + std::to_string(getpid()) +
+                                  " -batch -ex 'thread apply all bt' 1>&2 2>/dev/null";
+          if (std::system(gdb.c_str()) != 0) std::cerr << "(gdb failed)" << std::endl;
+          std::abort();
+        }) {}
+
+ private:
+  std::jthread thread_;
+};
+
 TEST_P(RoundTrip, EchoEqualsSample) {
   ASSERT_NE(participant_, nullptr);
+  HangWatchdog watchdog(GetParam().idl + " " + GetParam().type, std::chrono::seconds(180));
   GetParam().run(*participant_, GetParam());
 }
 
