@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <memory>
 
@@ -112,6 +113,8 @@ void PoseGraphRegistrationConfig::Validate(ConfigErrors& e) const {
   e.Check(std::isfinite(min_normal_cos) && min_normal_cos >= -1.0 && min_normal_cos <= 1.0,
           "min_normal_cos", min_normal_cos, "must be in [-1, 1]");
   e.Check(min_correspondences >= 1, "min_correspondences", min_correspondences, "must be >= 1");
+  e.Check(window_submaps >= 0, "window_submaps", window_submaps, "must be >= 0 (0: all pairs)");
+  CheckDiagonal(e, "frozen_information", frozen_information);
   e.Check(min_correspondences <= max_points_per_edge, "min_correspondences", min_correspondences,
           "must be <= max_points_per_edge (" + std::to_string(max_points_per_edge) + ")");
 }
@@ -121,8 +124,6 @@ void PoseGraphSolverConfig::Validate(ConfigErrors& e) const {
   e.Check(std::isfinite(max_time_s) && max_time_s > 0.0, "max_time_s", max_time_s,
           "must be finite and > 0");
   e.Check(num_threads >= 1, "num_threads", num_threads, "must be >= 1");
-  e.Check(active_submaps == 0 || active_submaps >= 2, "active_submaps", active_submaps,
-          "must be 0 (all) or >= 2");
   e.Check(std::isfinite(function_tolerance) && function_tolerance >= 0.0, "function_tolerance",
           function_tolerance, "must be finite and >= 0");
   e.Check(std::isfinite(parameter_tolerance) && parameter_tolerance >= 0.0, "parameter_tolerance",
@@ -233,8 +234,8 @@ Status PoseGraph::SetRegistrationPairs(std::vector<std::pair<uint32_t, uint32_t>
   return Status::Ok();
 }
 
-SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool with_registration,
-                             double loop_closure_loss_scale, uint32_t first_moving) const {
+SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, uint32_t registered_from,
+                             double loop_closure_loss_scale) const {
   SolveReport report;
   const auto build_start = std::chrono::steady_clock::now();
   ceres::Problem::Options problem_options;
@@ -243,19 +244,14 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool wi
   YawWrapManifold manifold;
   ceres::Problem problem(problem_options);
 
-  const auto moves = [&](uint32_t id) { return id >= first_moving; };
   for (auto& [id, p] : parameters) {
     problem.AddParameterBlock(p.data(), kPoseParameters, &manifold);
-    // The first node defines the graph frame.
-    if (id == parameters.begin()->first || !moves(id)) {
-      problem.SetParameterBlockConstant(p.data());
-      report.edges.held_nodes += id != parameters.begin()->first;
-    }
   }
+  // The first node defines the graph frame.
+  problem.SetParameterBlockConstant(parameters.begin()->second.data());
 
   const Eigen::Matrix4d odometry_information = config_.OdometryInformation();
   for (auto it = std::next(nodes_.begin()); it != nodes_.end(); ++it) {
-    if (!moves(it->first)) continue;  // both ends held
     const Node& prev = std::prev(it)->second;
     const Pose4Dof measurement = prev.T_O_M_odometry.Inverse() * it->second.T_O_M_odometry;
     problem.AddResidualBlock(new RelativePoseCost(measurement, odometry_information), nullptr,
@@ -265,16 +261,25 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, bool wi
   }
 
   for (const RelativePoseEdge& edge : loop_closures_) {
-    if (!moves(edge.id_a) && !moves(edge.id_b)) continue;
     problem.AddResidualBlock(new RelativePoseCost(edge.T_a_b, edge.information),
                              new ceres::CauchyLoss(loop_closure_loss_scale),
                              parameters.at(edge.id_a).data(), parameters.at(edge.id_b).data());
     ++report.edges.loop_closures;
   }
 
-  if (with_registration) {
+  if (config_.registration.enabled) {
+    const Eigen::Matrix4d frozen_information =
+        DiagonalMatrix(config_.registration.frozen_information);
     for (const auto& [a, b] : registration_pairs_) {
-      if (!moves(a) && !moves(b)) continue;
+      Parameters& p_a = parameters.at(a);
+      Parameters& p_b = parameters.at(b);
+      if (b < registered_from) {  // a < b
+        const Pose4Dof T_a_b = FromParameters(p_a).Inverse() * FromParameters(p_b);
+        problem.AddResidualBlock(new RelativePoseCost(T_a_b, frozen_information), nullptr,
+                                 p_a.data(), p_b.data());
+        ++report.edges.frozen_pairs;
+        continue;
+      }
       ++report.edges.registration_pairs;
       for (const auto& [ref, read] : {std::pair{a, b}, std::pair{b, a}}) {
         Parameters& p_ref = parameters.at(ref);
@@ -358,8 +363,9 @@ OptimizeResult PoseGraph::Optimize() {
   const bool with_registration = config_.registration.enabled && !registration_pairs_.empty();
   if (with_registration && config_.pre_optimize_new_loop_closures &&
       loop_closures_.size() > loop_closures_optimized_) {
-    result.pre_optimization = Solve(parameters, /*with_registration=*/false,
-                                    config_.pre_optimization_loss_scale_sigmas, /*first_moving=*/0);
+    result.pre_optimization =
+        Solve(parameters, /*registered_from=*/std::numeric_limits<uint32_t>::max(),
+              config_.pre_optimization_loss_scale_sigmas);
     result.build_time_s += result.pre_optimization->build_time_s;
     result.solve_time_s += result.pre_optimization->solve_time_s;
     if (result.pre_optimization->termination == Termination::kFailed) {
@@ -368,12 +374,11 @@ OptimizeResult PoseGraph::Optimize() {
       return result;
     }
   }
-  // The newest active_submaps nodes move (node ids increase with age).
-  const size_t active = static_cast<size_t>(config_.solver.active_submaps);
-  const uint32_t first_moving =
-      active == 0 || nodes_.size() <= active ? 0 : std::prev(nodes_.end(), active)->first;
-  SolveReport main = Solve(parameters, with_registration, config_.loop_closure_loss_scale_sigmas,
-                           first_moving);
+  // Pairs with one of the newest window_submaps nodes are registered (ids increase with age).
+  const size_t window = static_cast<size_t>(config_.registration.window_submaps);
+  const uint32_t registered_from =
+      window == 0 || nodes_.size() <= window ? 0 : std::prev(nodes_.end(), window)->first;
+  SolveReport main = Solve(parameters, registered_from, config_.loop_closure_loss_scale_sigmas);
   result.termination = main.termination;
   result.iterations = main.iterations;
   result.initial_cost = main.initial_cost;

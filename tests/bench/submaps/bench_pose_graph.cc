@@ -2,13 +2,12 @@
 //   BM_Optimize/N/C/S/W one PoseGraph::Optimize from the drifted odometry estimates: N submaps,
 //                       odometry + registration edges, C = 1 adds loop closures (so the
 //                       registration-free pre-optimization runs too), S = 0 sparse normal
-//                       Cholesky, 1 sparse Schur, W = solver.active_submaps (0: every submap
-//                       moves; 60, the default: only the newest 60 move in the solve with
-//                       registration, as in a running mission where the older ones were
-//                       corrected while they were new — their tile_rms_after stays at the
-//                       drifted start here, so compare W runs by time). Each iteration optimizes a
-//                       fresh copy of the same graph (copy not timed), so every run starts from
-//                       the same state.
+//                       Cholesky, 1 sparse Schur, W = registration.window_submaps (0: every
+//                       overlapping pair registered; 30, the default: only pairs with one of the
+//                       newest 30 submaps, older pairs frozen at their relative pose — here the
+//                       drifted one, so compare W runs by time, not by tile_rms_after). Each
+//                       iteration optimizes a fresh copy of the same graph (copy not timed), so
+//                       every run starts from the same state.
 //
 // The graphs: the real submaps of the first 120 s of the maze route flight (20 submaps, drift
 // free) are tiled. Tile k holds a copy of every one of them under ids 20 k + j, translated by
@@ -160,7 +159,7 @@ void BM_Optimize(benchmark::State& state) {
   PoseGraphConfig config;
   config.solver.max_time_s = 120.0;
   config.solver.linear_solver = state.range(2) != 0 ? "sparse_schur" : "sparse_normal_cholesky";
-  config.solver.active_submaps = static_cast<int32_t>(state.range(3));
+  config.registration.window_submaps = static_cast<int32_t>(state.range(3));
   PoseGraph base(config);
   for (const auto& [id, s] : scenario.submaps) {
     if (!base.AddSubmap(s).ok()) Fail("AddSubmap failed");
@@ -191,7 +190,7 @@ void BM_Optimize(benchmark::State& state) {
   state.counters["reg_blocks"] = result.edges.registration_blocks;
   state.counters["reg_points"] = static_cast<double>(result.edges.registration_points);
   state.counters["closures"] = result.edges.loop_closures;
-  state.counters["held"] = result.edges.held_nodes;
+  state.counters["frozen_pairs"] = result.edges.frozen_pairs;
   state.counters["iterations"] = result.iterations;
   state.counters["pre_iterations"] = pre_iterations;
   state.counters["build_s"] = result.build_time_s;
@@ -214,10 +213,10 @@ BENCHMARK(BM_Optimize)
     ->Args({500, 0, 0, 0})
     ->Args({500, 1, 0, 0})
     ->Args({500, 1, 1, 0})
-    ->Args({100, 0, 0, 60})
-    ->Args({100, 1, 0, 60})
-    ->Args({500, 0, 0, 60})
-    ->Args({500, 1, 0, 60})
+    ->Args({100, 0, 0, 30})
+    ->Args({100, 1, 0, 30})
+    ->Args({500, 0, 0, 30})
+    ->Args({500, 1, 0, 30})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

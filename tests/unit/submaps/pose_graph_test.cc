@@ -219,9 +219,9 @@ TEST(PoseGraph, TrueLoopClosuresReduceDriftFurther) {
 
 // Wrong closures far beyond the drift: the Cauchy losses (1 sigma in the registration-free
 // pre-optimization, 3 sigma with registration) leave the map as it is without them. Measured
-// (rms / max position error, clean map 0.033 / 0.078 m): 2->9 3 m 30 deg 0.039 / 0.091 m,
-// 1->5 3 m 30 deg 0.031 / 0.071 m, 0->9 2 m -20 deg 0.048 / 0.121 m; with the losses
-// effectively off (scales 1e6) the first gives 1.7 / 2.8 m.
+// (rms / max position error, clean map 0.033 / 0.078 m): 2->9 3 m 30 deg 0.038 / 0.093 m,
+// 1->5 3 m 30 deg 0.036 / 0.087 m, 0->9 2 m -20 deg 0.049 / 0.122 m; with the losses
+// effectively off (scales 1e6) the first gives 1.0 / 2.6 m.
 TEST(PoseGraph, GrosslyWrongLoopClosureDoesNotCorruptTheMap) {
   PoseGraph reference = BuildGraph(PoseGraphConfig{});
   ASSERT_NE(reference.Optimize().termination, Termination::kFailed);
@@ -488,43 +488,44 @@ TEST(PoseGraph, SparseSchurGivesTheSameMap) {
   }
 }
 
-// solver.active_submaps: the registration solve moves only the newest submaps; older ones keep
-// their estimates bit for bit and edges between two of them are left out.
-TEST(PoseGraph, WindowedSolveMovesOnlyTheNewestSubmaps) {
+// registration.window_submaps: only pairs with one of the newest submaps are registered; older
+// pairs keep their relative pose (frozen edges) while every submap still moves.
+TEST(PoseGraph, OlderPairsAreFrozenAtTheirRelativePose) {
   PoseGraphConfig config;
-  config.solver.active_submaps = 4;
+  config.registration.window_submaps = 4;
   PoseGraph graph = BuildGraph(config);
   ASSERT_GE(graph.num_nodes(), 8u);
   const std::map<uint32_t, Pose4Dof> before = graph.Estimates();
-  const uint32_t first_moving = std::prev(before.end(), 4)->first;
+  const uint32_t registered_from = std::prev(before.end(), 4)->first;
+  int32_t registered = 0, frozen = 0;
+  for (const auto& [a, b] : OverlappingPairs(Flight().submaps, before)) {
+    (std::max(a, b) >= registered_from ? registered : frozen) += 1;
+  }
+  ASSERT_GT(frozen, 0);
   const OptimizeResult result = graph.Optimize();
   ASSERT_NE(result.termination, Termination::kFailed) << result.message;
-  EXPECT_EQ(result.edges.held_nodes, static_cast<int32_t>(graph.num_nodes()) - 4 - 1);
-  EXPECT_EQ(result.edges.odometry, 4);  // the four moving nodes' edges to their predecessors
-  size_t pairs_with_a_moving_end = 0;
-  for (const auto& [a, b] : OverlappingPairs(Flight().submaps, before)) {
-    pairs_with_a_moving_end += a >= first_moving || b >= first_moving;
-  }
-  EXPECT_EQ(result.edges.registration_pairs, static_cast<int32_t>(pairs_with_a_moving_end));
+  EXPECT_EQ(result.edges.registration_pairs, registered);
+  EXPECT_EQ(result.edges.frozen_pairs, frozen);
+  EXPECT_EQ(result.edges.odometry, static_cast<int32_t>(graph.num_nodes()) - 1);
+  // The frozen pairs of the drifted odometry stay close to it: the old part moves as a whole.
   const std::map<uint32_t, Pose4Dof> after = graph.Estimates();
+  const uint32_t first = before.begin()->first;
   for (const auto& [id, pose] : before) {
-    if (id < first_moving) {
-      EXPECT_EQ(pose.position(), after.at(id).position()) << "held submap " << id;
-      EXPECT_EQ(pose.yaw(), after.at(id).yaw()) << "held submap " << id;
-    } else {
-      EXPECT_FALSE(pose.IsApprox(after.at(id), 1e-6)) << "moving submap " << id;
-    }
+    if (id >= registered_from - 1) break;
+    const Pose4Dof rel_before = before.at(first).Inverse() * pose;
+    const Pose4Dof rel_after = after.at(first).Inverse() * after.at(id);
+    EXPECT_TRUE(rel_after.IsApprox(rel_before, 0.1)) << "submap " << id;
   }
 }
 
 // As the global map runs it: a solve after every new submap. With a window of 4 the drift is
-// corrected about as well as with every submap moving (the held ones were corrected while they
-// were new). Measured: odometry 0.66 m rms, all moving 0.032 m, window of 4 0.027 m.
+// corrected about as well as registering every pair (the older pairs were registered while they
+// were new). Measured: odometry 0.66 m rms, every pair 0.032 m, window of 4 0.045 m.
 TEST(PoseGraph, IncrementalWindowedSolvesReduceDriftLikeFullSolves) {
   std::map<std::string, test::PoseErrors> errors;
-  for (const int32_t active : {0, 4}) {
+  for (const int32_t window : {0, 4}) {
     PoseGraphConfig config;
-    config.solver.active_submaps = active;
+    config.registration.window_submaps = window;
     PoseGraph graph(config);
     for (const auto& [id, s] : Flight().submaps) {
       ASSERT_TRUE(graph.AddSubmap(s).ok());
@@ -534,7 +535,7 @@ TEST(PoseGraph, IncrementalWindowedSolvesReduceDriftLikeFullSolves) {
       ASSERT_NE(result.termination, Termination::kFailed) << result.message;
       EXPECT_NE(result.termination, Termination::kTimeCap) << result.message;
     }
-    errors[active == 0 ? "all moving" : "window of 4"] =
+    errors[window == 0 ? "every pair" : "window of 4"] =
         test::Compare(InIdOrder(graph.Estimates()), Flight().truth);
   }
   std::vector<Pose4Dof> odometry;
@@ -543,25 +544,7 @@ TEST(PoseGraph, IncrementalWindowedSolvesReduceDriftLikeFullSolves) {
   Print("odometry", before);
   for (const auto& [label, e] : errors) Print(label.c_str(), e);
   EXPECT_LT(errors.at("window of 4").rms_position_m, 0.25 * before.rms_position_m);
-  EXPECT_LT(errors.at("window of 4").rms_position_m, 2.0 * errors.at("all moving").rms_position_m);
-}
-
-// New loop closures: the registration-free pre-optimization moves every submap, the window
-// applies only to the solve with registration after it.
-TEST(PoseGraph, PreOptimizationMovesEverySubmapDespiteTheWindow) {
-  PoseGraphConfig config;
-  config.solver.active_submaps = 3;
-  PoseGraph graph = BuildGraph(config);
-  const std::vector<RelativePoseEdge> closures = TrueLoopClosures(graph, 3);
-  ASSERT_FALSE(closures.empty());
-  for (const RelativePoseEdge& edge : closures) ASSERT_TRUE(graph.AddLoopClosure(edge).ok());
-  const std::map<uint32_t, Pose4Dof> before = graph.Estimates();
-  const OptimizeResult result = graph.Optimize();
-  ASSERT_TRUE(result.pre_optimization.has_value());
-  EXPECT_EQ(result.pre_optimization->edges.held_nodes, 0);
-  EXPECT_EQ(result.edges.held_nodes, static_cast<int32_t>(graph.num_nodes()) - 3 - 1);
-  const uint32_t oldest_moved = std::next(before.begin())->first;
-  EXPECT_FALSE(before.at(oldest_moved).IsApprox(graph.Estimates().at(oldest_moved), 1e-6));
+  EXPECT_LT(errors.at("window of 4").rms_position_m, 2.0 * errors.at("every pair").rms_position_m);
 }
 
 TEST(PoseGraph, AdoptRejectsACopyThatIsNotAPrefix) {

@@ -197,7 +197,7 @@ class SubmapsNode final : public transport::Node {
             {"max_optimize_ms", max_optimize_ms_},
             {"solve_wait_ms", solve_wait_ms_},
             {"max_solve_wait_ms", max_solve_wait_ms_},
-            {"held_submaps", held_submaps_},
+            {"frozen_pairs", frozen_pairs_},
             {"last_termination", last_termination_},
             {"local_area_ms", local_area_ms_},
             {"local_area_blocks", map_->local_area().layer().num_blocks()},
@@ -214,7 +214,7 @@ class SubmapsNode final : public transport::Node {
     max_solve_wait_ms_ = std::max(max_solve_wait_ms_, wait_ms);
     optimize_ms_ += result.solve_time_s * 1e3;
     max_optimize_ms_ = std::max(max_optimize_ms_, result.solve_time_s * 1e3);
-    held_submaps_ = result.edges.held_nodes;
+    frozen_pairs_ = result.edges.frozen_pairs;
     last_termination_ = std::string(ToString(result.termination));
     if (result.termination == Termination::kTimeCap) {
       spdlog::warn("submaps: a pose-graph solve hit the {} s time cap (the map now depends on the "
@@ -277,7 +277,7 @@ class SubmapsNode final : public transport::Node {
   size_t restored_submaps_ = 0;
   nlohmann::json closures_ = nlohmann::json::array();
   SimTime solve_due_;
-  int32_t held_submaps_ = 0;
+  int32_t frozen_pairs_ = 0;
   double add_ms_ = 0.0, optimize_ms_ = 0.0, max_optimize_ms_ = 0.0, local_area_ms_ = 0.0;
   double solve_wait_ms_ = 0.0, max_solve_wait_ms_ = 0.0;
   std::string last_termination_;

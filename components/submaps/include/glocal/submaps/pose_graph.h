@@ -48,6 +48,14 @@ struct PoseGraphRegistrationConfig {
   // A directed pair with fewer sampled points in the reading submap's observed TSDF (at the
   // estimates when the problem is built) gets no residual block.
   int32_t min_correspondences = 20;
+  // Surface registration only for pairs with a submap among the newest window_submaps (0: every
+  // pair): its points dominate a solve's cost, so this bounds the cost by the window instead of
+  // the mission. A pair of older submaps (and, in the registration-free pre-optimization, every
+  // pair) instead keeps the relative pose it has when the problem is built, as a relative-pose
+  // edge with frozen_information: registration aligned it while it was new, and every submap
+  // still moves, so a revisit or a loop closure bends the whole chain without undoing that.
+  int32_t window_submaps = 30;
+  std::vector<double> frozen_information = {100.0, 100.0, 100.0, 100.0};
 
   template <class V>
   void VisitFields(V& v) {
@@ -63,6 +71,10 @@ struct PoseGraphRegistrationConfig {
       "cosine between the point's normal and the reading's TSDF gradient needed to match");
     v("min_correspondences", min_correspondences,
       "a directed pair needs this many points with a TSDF correspondence to count");
+    v("window_submaps", window_submaps,
+      "register only pairs with a submap among the newest this many (0: all pairs)");
+    v("frozen_information", frozen_information,
+      "information diagonal (x, y, z, yaw) keeping an older pair's relative pose");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -79,13 +91,6 @@ struct PoseGraphSolverConfig {
   double parameter_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   std::string linear_solver = "sparse_normal_cholesky";  // sparse_normal_cholesky | sparse_schur
-  // The solve with registration edges moves only the newest this many submaps (0: all); older
-  // ones are held at their estimates and still anchor the newer ones through the odometry,
-  // loop-closure and registration edges they share. This bounds the cost of a solve by the
-  // window instead of the mission (registration points dominate it), so solves stay inside the
-  // iteration limit and deterministic on long missions. The registration-free pre-optimization
-  // after new loop closures always moves every submap (it is cheap: 4 parameters per node).
-  int32_t active_submaps = 60;
 
   template <class V>
   void VisitFields(V& v) {
@@ -96,8 +101,6 @@ struct PoseGraphSolverConfig {
     v("parameter_tolerance", parameter_tolerance, "relative step size that ends a solve");
     v("gradient_tolerance", gradient_tolerance, "max-norm of the gradient that ends a solve");
     v("linear_solver", linear_solver, "sparse_normal_cholesky | sparse_schur");
-    v("active_submaps", active_submaps,
-      "the solve with registration moves only the newest this many submaps (0: all)");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -154,11 +157,11 @@ std::string_view ToString(Termination termination);
 struct EdgeCounts {
   int32_t odometry = 0;
   int32_t loop_closures = 0;
-  int32_t registration_pairs = 0;    // pairs of SetRegistrationPairs with a moving end
+  int32_t registration_pairs = 0;    // pairs of SetRegistrationPairs registered (in the window)
   int32_t registration_blocks = 0;   // directed pairs with a residual block (two per pair at most)
   int32_t registration_skipped = 0;  // directed pairs below min_correspondences
   int64_t registration_points = 0;   // residuals of the registration blocks
-  int32_t held_nodes = 0;  // nodes held at their estimates (older than solver.active_submaps)
+  int32_t frozen_pairs = 0;  // pairs kept at their relative pose (registration.window_submaps)
   bool operator==(const EdgeCounts&) const = default;
 };
 
@@ -218,13 +221,13 @@ class PoseGraph {
   // pairs sorted; registration points are sampled at the current estimates), solves it and
   // stores the estimates (unless Ceres failed). If loop closures arrived since the last
   // optimization (and pre_optimize_new_loop_closures), a solve without registration edges runs
-  // first and the full solve starts from its result: surface registration only pulls within its
-  // truncation band, so a large correction from a closure would otherwise be held back by
-  // registration local minima (as the original does). That pre-solve uses the stricter
-  // pre_optimization_loss_scale_sigmas: with only the soft odometry edges (sigma 0.14 m and
-  // 0.1 rad per submap) against it, a wrong closure of 3 m / 30 deg is cheaper to satisfy than
-  // to reject at 3 sigma, and registration cannot undo the bent map afterwards (measured on the
-  // maze flight: 1.6 m rms error at 3 sigma, 0.04 m at 1 sigma; see pose_graph_test.cc).
+  // first (every overlapping pair frozen at its current relative pose instead, see
+  // registration.window_submaps) and the full solve starts from its result: surface
+  // registration only pulls within its truncation band, so a large correction from a closure
+  // would otherwise be held back by registration local minima (as the original does). That
+  // pre-solve uses the stricter pre_optimization_loss_scale_sigmas: a wrong closure of
+  // 3 m / 30 deg must not be cheaper to satisfy than to reject, and registration cannot undo a
+  // bent map afterwards (see pose_graph_test.cc).
   OptimizeResult Optimize();
 
   // Takes the estimates of `solved`, a copy of this graph optimized while this one went on
@@ -265,10 +268,10 @@ class PoseGraph {
     Pose4Dof T_I_M;
   };
   Status CheckLoopClosure(const RelativePoseEdge& edge) const;
-  // Nodes with ids below `first_moving` (and the first node) are held constant; edges between
-  // two held nodes are left out.
-  SolveReport Solve(std::map<uint32_t, std::array<double, 4>>& parameters, bool with_registration,
-                    double loop_closure_loss_scale, uint32_t first_moving) const;
+  // Registration pairs with a submap id >= `registered_from` get registration edges, the others
+  // frozen relative-pose edges (none at all if registration is disabled).
+  SolveReport Solve(std::map<uint32_t, std::array<double, 4>>& parameters, uint32_t registered_from,
+                    double loop_closure_loss_scale) const;
 
   PoseGraphConfig config_;
   std::map<uint32_t, Node> nodes_;
