@@ -3,8 +3,8 @@
 //                       odometry + registration edges, C = 1 adds loop closures (so the
 //                       registration-free pre-optimization runs too), S = 0 sparse normal
 //                       Cholesky, 1 sparse Schur, W = registration.window_submaps (0: every
-//                       overlapping pair registered; 30, the default: only pairs with one of the
-//                       newest 30 submaps, older pairs frozen at their relative pose — here the
+//                       overlapping pair registered; 15, the default: only pairs with one of the
+//                       newest 15 submaps, older pairs frozen at their relative pose — here the
 //                       drifted one, so compare W runs by time, not by tile_rms_after). Each
 //                       iteration optimizes a fresh copy of the same graph (copy not timed), so
 //                       every run starts from the same state.
@@ -213,10 +213,10 @@ BENCHMARK(BM_Optimize)
     ->Args({500, 0, 0, 0})
     ->Args({500, 1, 0, 0})
     ->Args({500, 1, 1, 0})
-    ->Args({100, 0, 0, 30})
-    ->Args({100, 1, 0, 30})
-    ->Args({500, 0, 0, 30})
-    ->Args({500, 1, 0, 30})
+    ->Args({100, 0, 0, 15})
+    ->Args({100, 1, 0, 15})
+    ->Args({500, 0, 0, 15})
+    ->Args({500, 1, 0, 15})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
   cli.add_option("--seed", seed, "run seed");
   cli.add_option("--duration", duration_s, "sim seconds to fly (the route may end earlier)");
   cli.add_option("--out", out, "folder for errors.csv, closures.csv, errors.png");
+  int32_t registration_window = submaps::PoseGraphRegistrationConfig{}.window_submaps;
+  cli.add_option("--registration-window", registration_window,
+                 "pose_graph.registration.window_submaps (0: register every pair)");
   CLI11_PARSE(cli, argc, argv);
 
   app::MissionOverrides overrides;
@@ -78,6 +81,7 @@ int main(int argc, char** argv) {
                                      "sliding_window config");
   submaps::GlobalMapConfig map_config;
   map_config.layer = window_config.layer;
+  map_config.pose_graph.registration.window_submaps = registration_window;
   if (sensing_config.place_recognition.information_diag.size() == 4) {
     map_config.pose_graph.loop_closure_information =
         sensing_config.place_recognition.information_diag;

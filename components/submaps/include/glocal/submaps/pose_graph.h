@@ -54,7 +54,7 @@ struct PoseGraphRegistrationConfig {
   // pair) instead keeps the relative pose it has when the problem is built, as a relative-pose
   // edge with frozen_information: registration aligned it while it was new, and every submap
   // still moves, so a revisit or a loop closure bends the whole chain without undoing that.
-  int32_t window_submaps = 30;
+  int32_t window_submaps = 15;
   std::vector<double> frozen_information = {100.0, 100.0, 100.0, 100.0};
 
   template <class V>
