@@ -89,6 +89,37 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- glocal_stream without data-sharing: the sample is copied through the SHM transport.
+         Fast DDS 2.9's data-sharing reader can spin forever on a payload it does not take
+         (fixed upstream in eProsima/Fast-DDS#6490), and deleting that reader then hangs: seen in
+         the wire round-trip test, whose readers often match a writer that has already written.
+         For endpoints that gain nothing from zero-copy. -->
+    <data_writer profile_name="glocal_stream_copy">
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>1</sec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="glocal_stream_copy">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
     <!-- Latest-value state (clock ticks, member status, submap poses): late joiners get the
          last sample. TRANSIENT_LOCAL also avoids the data-sharing + VOLATILE start-up loss. -->
     <data_writer profile_name="glocal_state">

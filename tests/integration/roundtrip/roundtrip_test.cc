@@ -431,7 +431,9 @@ std::string TopicOf(const std::string& idl, const std::string& type) {
 
 EndpointOptions StreamOptions(bool large) {
   EndpointOptions o;
-  o.profile = "glocal_stream";
+  // Copies, not data-sharing: this test checks the wire format, and Fast DDS 2.9's data-sharing
+  // reader hung here (see glocal_stream_copy in config/qos/glocal.xml).
+  o.profile = "glocal_stream_copy";
   o.depth = large ? 2 : 8;
   o.lockstep = false;
   o.write_timeout = std::chrono::milliseconds(30000);
