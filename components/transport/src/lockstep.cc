@@ -25,8 +25,6 @@ namespace {
 constexpr auto kPollInterval = std::chrono::milliseconds(20);
 // A lockstep member re-sends its StepDone when no next tick came this long after it.
 constexpr auto kStepDoneResend = std::chrono::milliseconds(500);
-// How long a member joining a running clock waits for its readers to match (see AwaitReaders).
-constexpr auto kRejoinMatchWait = std::chrono::seconds(10);
 
 EndpointOptions InfraStream() {
   EndpointOptions o;
@@ -307,30 +305,6 @@ struct LockstepMember::Impl {
 
   explicit Impl(Participant& p) : participant(p) {}
 
-  // A member that (re)joins a running lockstep clock waits, before its first step, until each of
-  // its readers has matched a writer (at most kRejoinMatchWait; a reader may have no writer).
-  // The clock waits for this member meanwhile, so no writer is writing while our data-sharing
-  // readers attach to its pool: Fast DDS 2.9 can loop forever attaching a volatile reader to a
-  // pool that is being written (eProsima/Fast-DDS#6338); the reader then never acknowledges and
-  // the writer's pool stays full (seen: a restarted glocal_submaps wedged the sliding window).
-  void AwaitReaders(std::stop_token stop) {
-    const auto deadline = Clock::now() + kRejoinMatchWait;
-    const auto unmatched = [&] {
-      for (const EndpointInfo& e : participant.Endpoints()) {
-        if (e.lockstep && !e.is_writer && e.matched() == 0) return true;
-      }
-      return false;
-    };
-    while (unmatched() && !stop.stop_requested()) {
-      if (Clock::now() > deadline) {
-        spdlog::warn("member {}: joining the running clock with readers that matched no writer",
-                     name);
-        return;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-
   Status Announce() {
     msg::MemberStatus s;
     s.member(name);
@@ -421,7 +395,6 @@ Result<std::optional<Tick>> LockstepMember::NextTick(std::stop_token stop) {
     d.skipped += ticks.size() - 1;
     const msg::Clock& t = *ticks.back();
     if (t.stop()) return std::optional<Tick>{};
-    if (!d.started && t.step() > 0 && t.mode() == msg::MODE_LOCKSTEP) d.AwaitReaders(stop);
     d.started = true;
     return std::optional<Tick>(Tick{.step = t.step(),
                                     .time = FromWire(t.time()),

@@ -320,13 +320,19 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& co
                                                            header_options);
   if (!headers.ok()) return Error{headers.reason()};
   e.headers = std::move(headers).value();
-  // Both block streams publish up to max_batches_per_step (4 by default) batches a step.
-  auto blocks = transport::LoanSubscriber<TsdfType>::Create(
-      context.participant, topics::kSubmapBlocks, transport::EndpointOptions{}, 8);
+  // Both block streams publish up to max_batches_per_step (4 by default) batches a step. This
+  // process is restarted after a crash, and Fast DDS 2.9's data-sharing reader attaching to a
+  // running writer's pool can wedge (it never acknowledges again, the writer's pool stays full and
+  // the sliding window stops: seen in integration.submaps.restart), so these readers take copies
+  // through the SHM transport (glocal_stream_copy) instead of reading the pool in place.
+  transport::EndpointOptions block_options;
+  block_options.profile = "glocal_stream_copy";
+  auto blocks = transport::LoanSubscriber<TsdfType>::Create(context.participant,
+                                                            topics::kSubmapBlocks, block_options, 8);
   if (!blocks.ok()) return Error{blocks.reason()};
   e.blocks = std::move(blocks).value();
-  auto window = transport::LoanSubscriber<TsdfType>::Create(
-      context.participant, topics::kWindowTsdf, transport::EndpointOptions{}, 8);
+  auto window = transport::LoanSubscriber<TsdfType>::Create(context.participant,
+                                                            topics::kWindowTsdf, block_options, 8);
   if (!window.ok()) return Error{window.reason()};
   e.window = std::move(window).value();
   transport::SubscriberOptions<ClosureType> closure_options;
