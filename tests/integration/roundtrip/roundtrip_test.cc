@@ -11,8 +11,6 @@
 #include <cctype>
 #include <chrono>
 #include <condition_variable>
-#include <mutex>
-#include <stop_token>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -21,9 +19,11 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stop_token>
 #include <string>
 #include <thread>
 #include <utility>
@@ -628,9 +628,9 @@ class RoundTrip : public ::testing::TestWithParam<Case> {
   static inline std::unique_ptr<Participant> participant_;
 };
 
-// A case takes seconds; one that hangs (seen once in CI, inside the DDS library, never
-// reproduced) is reported with every thread's stack, for the next look at it, and ends the test
-// long before ctest's timeout would.
+// A case takes seconds; one that hangs (a data-sharing reader's deletion did, inside Fast DDS,
+// before this test moved to glocal_stream_copy) is reported with every thread's stack and ends
+// the test long before ctest's timeout would.
 class HangWatchdog {
  public:
   explicit HangWatchdog(std::string what, std::chrono::seconds limit)

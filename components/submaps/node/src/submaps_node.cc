@@ -1,7 +1,7 @@
 #include "glocal/submaps/node/submaps_node.h"
 
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 
