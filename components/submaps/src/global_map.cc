@@ -68,9 +68,16 @@ Result<std::unique_ptr<GlobalMap>> GlobalMap::Restore(const GlobalMapConfig& con
     }
     return map;
   }
+  std::set<uint32_t> in_graph;
+  for (const PoseGraphState::Node& n : state->nodes) in_graph.insert(n.id);
   std::map<uint32_t, const ProcessedSubmap*> by_id;
+  std::vector<voxel::Submap> newer;
   for (voxel::Submap& s : submaps) {
     const uint32_t id = s.id;
+    if (!in_graph.contains(id)) {
+      newer.push_back(std::move(s));
+      continue;
+    }
     auto [it, inserted] = map->submaps_.emplace(id, ProcessSubmap(std::move(s), config.processing));
     if (!inserted) return Error{"submap " + std::to_string(id) + " is persisted twice"};
     by_id[id] = &it->second;
@@ -78,21 +85,17 @@ Result<std::unique_ptr<GlobalMap>> GlobalMap::Restore(const GlobalMapConfig& con
   Result<PoseGraph> graph = PoseGraph::Restore(config.pose_graph, *state, by_id);
   if (!graph.ok()) return Error{"pose graph: " + graph.reason()};
   map->graph_ = std::move(graph).value();
-  // A submap persisted after the last pose-graph write (the process stopped between the two)
-  // joins the graph now and the graph is optimized, as the process would have done next.
-  std::set<uint32_t> in_graph;
-  for (const PoseGraphState::Node& n : state->nodes) in_graph.insert(n.id);
-  bool added = false;
-  for (const auto& [id, s] : map->submaps_) {
-    if (in_graph.contains(id)) continue;
-    if (Status st = map->graph_.AddSubmap(s); !st.ok()) return Error{st.reason()};
-    added = true;
-  }
   map->stats_.submaps = map->submaps_.size();
   map->SetPoses(map->graph_.PosesInOdometry());
   if (Status st = map->UpdateRegistrationPairs(); !st.ok()) return Error{st.reason()};
-  map->solved_state_ = *state;
-  map->changed_ = added || state->loop_closures_optimized < state->loop_closures.size();
+  map->waiting_.assign(state->waiting_closures.begin(), state->waiting_closures.end());
+  map->changed_ = state->nodes_optimized < state->nodes.size() ||
+                  state->loop_closures_optimized < state->loop_closures.size();
+  // Submaps persisted after the pose graph was written (the process stopped between the two)
+  // arrive again as they did: chained on the graph, and the closures waiting for them are tried.
+  for (voxel::Submap& s : newer) {
+    if (Status st = map->AddSubmap(std::move(s)); !st.ok()) return Error{st.reason()};
+  }
   return map;
 }
 
@@ -271,7 +274,6 @@ OptimizeResult GlobalMap::FinishOptimization() {
   stats_.optimization_s += solved.wall_s;
   if (result.termination == Termination::kFailed) return result;
   if (Status s = graph_.Adopt(solved.graph); !s.ok()) Die("adopting a solve: " + s.reason());
-  solved_state_ = solved.graph.State();
   result.version = graph_.version();
   SetPoses(graph_.PosesInOdometry());
   if (Status s = UpdateRegistrationPairs(); !s.ok()) {
@@ -287,6 +289,12 @@ Result<LocalAreaUpdate> GlobalMap::UpdateLocalArea(
   Result<LocalAreaUpdate> update = local_area_.Update(window_blocks_O, poses_, submaps_, index_);
   stats_.local_area_s += SecondsSince(t0);
   return update;
+}
+
+PoseGraphState GlobalMap::State() const {
+  PoseGraphState state = graph_.State();
+  state.waiting_closures.assign(waiting_.begin(), waiting_.end());
+  return state;
 }
 
 SubmapQuery GlobalMap::DirectQuery() const {

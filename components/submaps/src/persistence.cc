@@ -107,6 +107,18 @@ class ByteWriter {
     for (int k = 0; k < 3; ++k) F64(pose.position()[k]);
     F64(pose.yaw());
   }
+  // Translation, then the rotation matrix row-major.
+  void Rigid(const Transform& t) {
+    for (int k = 0; k < 3; ++k) F64(t.translation()[k]);
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) F64(t.matrix()(row, col));
+    }
+  }
+  void Information(const Eigen::Matrix4d& information) {
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < 4; ++col) F64(information(row, col));
+    }
+  }
 
   std::vector<uint8_t> Finish() && {
     StoreU64(&bytes_[12], bytes_.size() + kCrcBytes);
@@ -162,6 +174,21 @@ class ByteReader {
   int32_t I32(const char* what) { return static_cast<int32_t>(U32(what)); }
   int64_t I64(const char* what) { return static_cast<int64_t>(U64(what)); }
   double F64(const char* what) { return std::bit_cast<double>(U64(what)); }
+  Transform Rigid(const char* what) {
+    Transform t = Transform::Identity();
+    for (int k = 0; k < 3; ++k) t.translation()[k] = F64(what);
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) t.matrix()(row, col) = F64(what);
+    }
+    return t;
+  }
+  Eigen::Matrix4d Information(const char* what) {
+    Eigen::Matrix4d m;
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < 4; ++col) m(row, col) = F64(what);
+    }
+    return m;
+  }
 
   // A count followed by records of at least record_bytes each; fails beyond `limit` or beyond
   // what the body can hold.
@@ -297,8 +324,9 @@ bool HasNode(const std::vector<PoseGraphState::Node>& nodes, uint32_t id) {
 
 // --- the envelope: header, size, checksums.
 
-Status CheckEnvelope(std::span<const uint8_t> bytes, const Magic& magic, uint32_t version,
-                     const char* kind) {
+// Format versions [oldest, newest] are readable.
+Status CheckEnvelope(std::span<const uint8_t> bytes, const Magic& magic, uint32_t oldest,
+                     uint32_t newest, const char* kind) {
   if (bytes.size() < kPersistenceHeaderBytes) {
     return Error{"truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the " +
                  std::to_string(kPersistenceHeaderBytes) + "-byte header (expected " +
@@ -325,9 +353,12 @@ Status CheckEnvelope(std::span<const uint8_t> bytes, const Magic& magic, uint32_
                  "): not a " + kind + " file"};
   }
   const uint32_t stored_version = LoadU32(&bytes[8]);
-  if (stored_version != version) {
+  if (stored_version < oldest || stored_version > newest) {
     return Error{"unsupported format version " + std::to_string(stored_version) +
-                 " (supported: " + std::to_string(version) + ")"};
+                 " (supported: " +
+                 (oldest == newest ? std::to_string(oldest)
+                                   : std::to_string(oldest) + " to " + std::to_string(newest)) +
+                 ")"};
   }
   const uint64_t size = LoadU64(&bytes[12]);
   if (size < kPersistenceHeaderBytes + kCrcBytes) {
@@ -527,10 +558,7 @@ Result<std::vector<uint8_t>> EncodeSubmap(const voxel::Submap& submap) {
   for (size_t i = 0; i < submap.scan_stamps.size(); ++i) {
     const Transform& t = submap.T_O_S[i];
     w.I64(submap.scan_stamps[i].nanoseconds());
-    for (int k = 0; k < 3; ++k) w.F64(t.translation()[k]);
-    for (int row = 0; row < 3; ++row) {
-      for (int col = 0; col < 3; ++col) w.F64(t.matrix()(row, col));
-    }
+    w.Rigid(t);
   }
   w.F64(tsdf.config().voxel_size_m);
   w.I32(vps);
@@ -557,7 +585,8 @@ Result<std::vector<uint8_t>> EncodeSubmap(const voxel::Submap& submap) {
 }
 
 Result<voxel::Submap> DecodeSubmap(std::span<const uint8_t> bytes, const std::string& source) {
-  if (Status s = CheckEnvelope(bytes, kSubmapMagic, kSubmapFormatVersion, "glocal submap");
+  if (Status s = CheckEnvelope(bytes, kSubmapMagic, kSubmapFormatVersion, kSubmapFormatVersion,
+                               "glocal submap");
       !s.ok()) {
     return Failed(source, s.reason());
   }
@@ -581,11 +610,7 @@ Result<voxel::Submap> DecodeSubmap(std::span<const uint8_t> bytes, const std::st
   poses.reserve(*scans);
   for (uint32_t i = 0; i < *scans; ++i) {
     stamps.push_back(SimTime::FromNanoseconds(r.I64("a scan stamp")));
-    Transform t = Transform::Identity();
-    for (int k = 0; k < 3; ++k) t.translation()[k] = r.F64("a scan translation");
-    for (int row = 0; row < 3; ++row) {
-      for (int col = 0; col < 3; ++col) t.matrix()(row, col) = r.F64("a scan rotation");
-    }
+    const Transform t = r.Rigid("a scan pose");
     if (auto e = CheckTransform(t, "T_O_S of scan " + std::to_string(i))) return fail(*e);
     poses.push_back(t);
   }
@@ -653,8 +678,9 @@ Result<std::vector<uint8_t>> EncodePoseGraph(const PoseGraphState& state) {
                 std::to_string(kMaxLoopClosures));
   }
   ByteWriter w(kPoseGraphMagic, kPoseGraphFormatVersion,
-               kPersistenceHeaderBytes + 20 + state.nodes.size() * 68 +
-                   state.loop_closures.size() * 168 + kCrcBytes);
+               kPersistenceHeaderBytes + 28 + state.nodes.size() * 68 +
+                   state.loop_closures.size() * 168 + state.waiting_closures.size() * 280 +
+                   kCrcBytes);
   w.U64(state.version);
   w.U32(static_cast<uint32_t>(state.nodes.size()));
   for (size_t i = 0; i < state.nodes.size(); ++i) {
@@ -684,21 +710,42 @@ Result<std::vector<uint8_t>> EncodePoseGraph(const PoseGraphState& state) {
     w.U32(edge.id_a);
     w.U32(edge.id_b);
     w.Pose(edge.T_a_b);
-    for (int row = 0; row < 4; ++row) {
-      for (int col = 0; col < 4; ++col) w.F64(edge.information(row, col));
-    }
+    w.Information(edge.information);
   }
   if (state.loop_closures_optimized > state.loop_closures.size()) {
     return fail(std::to_string(state.loop_closures_optimized) +
                 " optimized loop closures of only " + std::to_string(state.loop_closures.size()));
   }
   w.U32(state.loop_closures_optimized);
+  if (state.nodes_optimized > state.nodes.size()) {
+    return fail(std::to_string(state.nodes_optimized) + " optimized nodes of only " +
+                std::to_string(state.nodes.size()));
+  }
+  w.U32(state.nodes_optimized);
+  if (state.waiting_closures.size() > kMaxLoopClosures) {
+    return fail(std::to_string(state.waiting_closures.size()) +
+                " waiting loop closures exceed the limit " + std::to_string(kMaxLoopClosures));
+  }
+  w.U32(static_cast<uint32_t>(state.waiting_closures.size()));
+  for (size_t i = 0; i < state.waiting_closures.size(); ++i) {
+    const LoopClosureInput& c = state.waiting_closures[i];
+    const std::string what = "waiting loop closure " + std::to_string(i);
+    if (auto e = CheckPose(c.T_Ba_Bb, what + " T_Ba_Bb")) return fail(*e);
+    if (!c.information.allFinite()) return fail(what + " information is not finite");
+    if (auto e = CheckTransform(c.T_B_S, what + " T_B_S")) return fail(*e);
+    w.I64(c.stamp_a.nanoseconds());
+    w.I64(c.stamp_b.nanoseconds());
+    w.Pose(c.T_Ba_Bb);
+    w.Information(c.information);
+    w.Rigid(c.T_B_S);
+    w.I64(c.received.nanoseconds());
+  }
   return std::move(w).Finish();
 }
 
 Result<PoseGraphState> DecodePoseGraph(std::span<const uint8_t> bytes, const std::string& source) {
   if (Status s =
-          CheckEnvelope(bytes, kPoseGraphMagic, kPoseGraphFormatVersion, "glocal pose graph");
+          CheckEnvelope(bytes, kPoseGraphMagic, 1, kPoseGraphFormatVersion, "glocal pose graph");
       !s.ok()) {
     return Failed(source, s.reason());
   }
@@ -739,9 +786,7 @@ Result<PoseGraphState> DecodePoseGraph(std::span<const uint8_t> bytes, const std
     const std::optional<Pose4Dof> T_a_b = ReadPose(r, what + " T_a_b", error);
     if (!T_a_b) return fail(r.ok() ? error : r.error());
     edge.T_a_b = *T_a_b;
-    for (int row = 0; row < 4; ++row) {
-      for (int col = 0; col < 4; ++col) edge.information(row, col) = r.F64("an information matrix");
-    }
+    edge.information = r.Information("an information matrix");
     if (!r.ok()) return fail(r.error());
     if (edge.id_a == edge.id_b || !HasNode(state.nodes, edge.id_a) ||
         !HasNode(state.nodes, edge.id_b)) {
@@ -755,6 +800,39 @@ Result<PoseGraphState> DecodePoseGraph(std::span<const uint8_t> bytes, const std
   if (state.loop_closures_optimized > state.loop_closures.size()) {
     return fail(std::to_string(state.loop_closures_optimized) +
                 " optimized loop closures of only " + std::to_string(state.loop_closures.size()));
+  }
+  if (LoadU32(&bytes[8]) == 1) {
+    // Version 1 ends here: its estimates are what the last solve left, chained for newer nodes
+    // that version 1 did not tell apart, and it kept no waiting closures.
+    state.nodes_optimized = static_cast<uint32_t>(state.nodes.size());
+    if (auto e = CheckBodyEnd(r)) return fail(*e);
+    return state;
+  }
+  state.nodes_optimized = r.U32("the optimized node count");
+  if (!r.ok()) return fail(r.error());
+  if (state.nodes_optimized > state.nodes.size()) {
+    return fail(std::to_string(state.nodes_optimized) + " optimized nodes of only " +
+                std::to_string(state.nodes.size()));
+  }
+  const std::optional<uint32_t> waiting =
+      r.Count("waiting loop closure count", kMaxLoopClosures, 35 * 8);
+  if (!waiting) return fail(r.error());
+  state.waiting_closures.reserve(*waiting);
+  for (uint32_t i = 0; i < *waiting; ++i) {
+    const std::string what = "waiting loop closure " + std::to_string(i);
+    LoopClosureInput c;
+    c.stamp_a = SimTime::FromNanoseconds(r.I64("a closure stamp"));
+    c.stamp_b = SimTime::FromNanoseconds(r.I64("a closure stamp"));
+    const std::optional<Pose4Dof> T_Ba_Bb = ReadPose(r, what + " T_Ba_Bb", error);
+    if (!T_Ba_Bb) return fail(r.ok() ? error : r.error());
+    c.T_Ba_Bb = *T_Ba_Bb;
+    c.information = r.Information("an information matrix");
+    c.T_B_S = r.Rigid("a lidar mount");
+    c.received = SimTime::FromNanoseconds(r.I64("a receive stamp"));
+    if (!r.ok()) return fail(r.error());
+    if (!c.information.allFinite()) return fail(what + " information is not finite");
+    if (auto e = CheckTransform(c.T_B_S, what + " T_B_S")) return fail(*e);
+    state.waiting_closures.push_back(c);
   }
   if (auto e = CheckBodyEnd(r)) return fail(*e);
   return state;

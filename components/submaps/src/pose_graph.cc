@@ -355,6 +355,7 @@ OptimizeResult PoseGraph::Optimize() {
   if (nodes_.size() < 2) {
     result.termination = Termination::kNothingToOptimize;
     result.message = "the graph has " + std::to_string(nodes_.size()) + " node(s)";
+    nodes_optimized_ = nodes_.size();  // its estimate is final: nothing left for a solve
     return result;
   }
   std::map<uint32_t, Parameters> parameters;
@@ -392,6 +393,7 @@ OptimizeResult PoseGraph::Optimize() {
 
   for (auto& [id, node] : nodes_) node.T_I_M = FromParameters(parameters.at(id));
   loop_closures_optimized_ = loop_closures_.size();
+  nodes_optimized_ = nodes_.size();
   result.version = ++version_;
   return result;
 }
@@ -425,6 +427,7 @@ Status PoseGraph::Adopt(const PoseGraph& solved) {
     }
   }
   loop_closures_optimized_ = solved.loop_closures_optimized_;
+  nodes_optimized_ = solved.nodes_optimized_;
   edge_counts_ = solved.edge_counts_;
   ++version_;
   return Status::Ok();
@@ -456,6 +459,7 @@ PoseGraphState PoseGraph::State() const {
   }
   state.loop_closures = loop_closures_;
   state.loop_closures_optimized = static_cast<uint32_t>(loop_closures_optimized_);
+  state.nodes_optimized = static_cast<uint32_t>(nodes_optimized_);
   return state;
 }
 
@@ -496,6 +500,11 @@ Result<PoseGraph> PoseGraph::Restore(
                  " optimized loop closures of only " + std::to_string(state.loop_closures.size())};
   }
   graph.loop_closures_optimized_ = state.loop_closures_optimized;
+  if (state.nodes_optimized > state.nodes.size()) {
+    return Error{"pose graph state: " + std::to_string(state.nodes_optimized) +
+                 " optimized nodes of only " + std::to_string(state.nodes.size())};
+  }
+  graph.nodes_optimized_ = state.nodes_optimized;
   graph.version_ = state.version;
   return graph;
 }

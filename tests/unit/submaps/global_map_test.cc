@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "glocal/sensing/lidar.h"
+#include "glocal/submaps/persistence.h"
 #include "test_support.h"
 
 namespace glocal::submaps {
@@ -185,6 +186,61 @@ TEST(GlobalMap, RestoredMapContinuesExactlyAsTheOriginal) {
   }
 }
 
+// A crash between a closure's arrival and the next solve loses nothing: the accepted closure and
+// the one waiting for its submap are in the persisted state, and after a round trip through the
+// file format the restored map continues exactly as the original.
+TEST(GlobalMap, AcceptedAndWaitingClosuresSurviveARestart) {
+  const auto& maze = test::MazeSubmaps();
+  std::vector<voxel::Submap> drifted = Drifted(maze, 17);
+  const size_t n = drifted.size();
+  GlobalMap original(GlobalMapConfig{});
+  std::vector<voxel::Submap> persisted;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    persisted.push_back(drifted[i]);
+    ASSERT_TRUE(original.AddSubmap(voxel::Submap(drifted[i])).ok());
+  }
+  original.Optimize();
+  std::optional<LoopClosureReport> r = original.AddLoopClosure(TrueClosure(maze, 3, 5));
+  ASSERT_TRUE(r.has_value() && r->accepted()) << (r ? r->error : "waiting");
+  EXPECT_FALSE(original.AddLoopClosure(TrueClosure(maze, n - 2, n - 1)).has_value());
+  const PoseGraphState state = original.State();
+  EXPECT_EQ(state.loop_closures.size(), 1u);
+  EXPECT_EQ(state.loop_closures_optimized, 0u);
+  EXPECT_EQ(state.nodes_optimized, n - 1);
+  ASSERT_EQ(state.waiting_closures.size(), 1u);
+
+  Result<std::vector<uint8_t>> bytes = EncodePoseGraph(state);
+  ASSERT_TRUE(bytes.ok()) << bytes.reason();
+  Result<PoseGraphState> decoded = DecodePoseGraph(*bytes, "memory");
+  ASSERT_TRUE(decoded.ok()) << decoded.reason();
+  Result<std::unique_ptr<GlobalMap>> restored =
+      GlobalMap::Restore(GlobalMapConfig{}, persisted, *decoded);
+  ASSERT_TRUE(restored.ok()) << restored.reason();
+  GlobalMap& copy = **restored;
+  EXPECT_TRUE(copy.needs_optimization());
+  EXPECT_EQ(copy.pose_graph().num_loop_closures(), 1u);
+  EXPECT_EQ(copy.waiting_closures(), 1u);
+
+  // The waiting closure's submap arrives in both.
+  ASSERT_TRUE(original.AddSubmap(voxel::Submap(drifted[n - 1])).ok());
+  ASSERT_TRUE(copy.AddSubmap(voxel::Submap(drifted[n - 1])).ok());
+  const std::vector<LoopClosureReport> a = original.TakeDecidedClosures(maze.back().submap.end);
+  const std::vector<LoopClosureReport> b = copy.TakeDecidedClosures(maze.back().submap.end);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_TRUE(a[0].accepted()) << a[0].error;
+  EXPECT_EQ(a[0].accepted(), b[0].accepted());
+  EXPECT_EQ(copy.pose_graph().num_loop_closures(), 2u);
+  const OptimizeResult ro = original.Optimize();
+  const OptimizeResult rc = copy.Optimize();
+  EXPECT_EQ(ro.pre_optimization.has_value(), rc.pre_optimization.has_value());
+  EXPECT_EQ(ro.final_cost, rc.final_cost);
+  EXPECT_EQ(copy.pose_version(), original.pose_version());
+  for (const auto& [id, pose] : original.poses()) {
+    EXPECT_TRUE(copy.poses().at(id).IsApprox(pose, 0.0)) << "submap " << id;
+  }
+}
+
 // A solve in the background while submaps keep arriving gives exactly what stopping intake for
 // the solve would: the submaps added meanwhile are chained on the solved estimates.
 TEST(GlobalMap, SubmapsAddedDuringABackgroundSolveEqualAddingThemAfterIt) {
@@ -217,9 +273,10 @@ TEST(GlobalMap, SubmapsAddedDuringABackgroundSolveEqualAddingThemAfterIt) {
   for (const auto& [id, pose] : blocking.poses()) {
     EXPECT_TRUE(background.poses().at(id).IsApprox(pose, 0.0)) << "submap " << id;
   }
-  // What is persisted is the graph as the solve left it: the three newer submaps come back from
-  // their own files, and a restore continues exactly like the original.
-  EXPECT_EQ(background.State().nodes.size(), n - 3);
+  // What is persisted is the graph with the three newer submaps chained on the solve's estimates
+  // and marked as not optimized yet; a restore continues exactly like the original.
+  EXPECT_EQ(background.State().nodes.size(), n);
+  EXPECT_EQ(background.State().nodes_optimized, n - 3);
   std::vector<voxel::Submap> persisted(drifted.begin(), drifted.end());
   Result<std::unique_ptr<GlobalMap>> restored =
       GlobalMap::Restore(GlobalMapConfig{}, persisted, background.State());

@@ -164,6 +164,17 @@ PoseGraphState HandMadeGraph(uint64_t version) {
   edge.id_b = 2;
   edge.information = Eigen::Vector4d(100, 100, 200, 200).asDiagonal();
   state.loop_closures.push_back(edge);
+  state.loop_closures_optimized = 1;
+  state.nodes_optimized = 3;
+  LoopClosureInput waiting;
+  waiting.stamp_a = SimTime::FromNanoseconds(-5);
+  waiting.stamp_b = SimTime::FromNanoseconds(123456789012);
+  waiting.T_Ba_Bb = Pose4Dof(Vector3(rng.Normal(0, 1), -0.0, 1e-300), -3.0);
+  for (int k = 0; k < 16; ++k) waiting.information(k / 4, k % 4) = rng.Normal(0, 100);
+  waiting.T_B_S = Transform(Eigen::AngleAxisd(rng.Uniform(-3.0, 3.0), Eigen::Vector3d(1, 2, 3).normalized()));
+  waiting.T_B_S.translation() = Vector3(0.1, -0.2, rng.Normal(0, 1));
+  waiting.received = SimTime::FromNanoseconds(123456789013);
+  state.waiting_closures.push_back(waiting);
   return state;
 }
 
@@ -182,6 +193,20 @@ void ExpectSameGraph(const PoseGraphState& a, const PoseGraphState& b) {
     ExpectSamePose(a.loop_closures[i].T_a_b, b.loop_closures[i].T_a_b, "loop closure");
     EXPECT_EQ(std::memcmp(a.loop_closures[i].information.data(),
                           b.loop_closures[i].information.data(), 16 * sizeof(double)),
+              0);
+  }
+  EXPECT_EQ(a.loop_closures_optimized, b.loop_closures_optimized);
+  EXPECT_EQ(a.nodes_optimized, b.nodes_optimized);
+  ASSERT_EQ(a.waiting_closures.size(), b.waiting_closures.size());
+  for (size_t i = 0; i < a.waiting_closures.size(); ++i) {
+    const LoopClosureInput& x = a.waiting_closures[i];
+    const LoopClosureInput& y = b.waiting_closures[i];
+    EXPECT_EQ(x.stamp_a, y.stamp_a);
+    EXPECT_EQ(x.stamp_b, y.stamp_b);
+    EXPECT_EQ(x.received, y.received);
+    ExpectSamePose(x.T_Ba_Bb, y.T_Ba_Bb, "waiting closure");
+    EXPECT_EQ(std::memcmp(x.information.data(), y.information.data(), 16 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(x.T_B_S.matrix().data(), y.T_B_S.matrix().data(), 16 * sizeof(double)),
               0);
   }
 }
@@ -399,6 +424,29 @@ TEST_F(PersistenceTest, WrongMagicOrVersionIsReported) {
       Names(store.LoadPoseGraph().reason(), "bad magic \"GLSUBMAP\" (expected \"GLPGRAPH\")"));
 }
 
+// A version-1 pose graph (no optimized-node count, no waiting closures) still reads: as every
+// node optimized and nothing waiting. Version 3 is refused.
+TEST(PersistenceCodec, PoseGraphVersion1StillReads) {
+  PoseGraphState state = HandMadeGraph(2);
+  state.waiting_closures.clear();
+  Result<std::vector<uint8_t>> encoded = EncodePoseGraph(state);
+  ASSERT_TRUE(encoded.ok()) << encoded.reason();
+  std::vector<uint8_t> v1(encoded->begin(), encoded->end() - 12);  // the two counts, the CRC
+  v1.resize(v1.size() + 4);
+  PutU32(v1, 8, 1);
+  Reseal(v1);
+  Result<PoseGraphState> back = DecodePoseGraph(v1, "v1");
+  ASSERT_TRUE(back.ok()) << back.reason();
+  state.nodes_optimized = static_cast<uint32_t>(state.nodes.size());
+  ExpectSameGraph(*back, state);
+
+  std::vector<uint8_t> v3 = *encoded;
+  PutU32(v3, 8, 3);
+  Reseal(v3);
+  EXPECT_TRUE(Names(DecodePoseGraph(v3, "v3").reason(),
+                    "v3: unsupported format version 3 (supported: 1 to 2)"));
+}
+
 TEST_F(PersistenceTest, ImpossibleValuesAreReported) {
   Result<std::vector<uint8_t>> encoded = EncodeSubmap(TinySubmap());
   ASSERT_TRUE(encoded.ok()) << encoded.reason();
@@ -474,6 +522,13 @@ TEST_F(PersistenceTest, InvalidValuesAreNotWritten) {
   PoseGraphState unsorted = HandMadeGraph(1);
   std::swap(unsorted.nodes[0], unsorted.nodes[1]);
   EXPECT_TRUE(Names(store.WritePoseGraph(unsorted).reason(), "not strictly increasing"));
+  PoseGraphState overcounted = HandMadeGraph(1);
+  overcounted.nodes_optimized = 5;
+  EXPECT_TRUE(Names(store.WritePoseGraph(overcounted).reason(), "5 optimized nodes of only 4"));
+  PoseGraphState sheared = HandMadeGraph(1);
+  sheared.waiting_closures[0].T_B_S.matrix()(0, 1) += 0.1;
+  EXPECT_TRUE(Names(store.WritePoseGraph(sheared).reason(),
+                    "waiting loop closure 0 T_B_S has no rotation matrix"));
   EXPECT_FALSE(fs::exists(dir_ / SubmapStore::kPoseGraphFileName));
 }
 

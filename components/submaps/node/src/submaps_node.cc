@@ -115,7 +115,9 @@ class SubmapsNode final : public transport::Node {
       }
       add_ms_ += Ms(std::chrono::steady_clock::now() - t0);
     }
+    bool closures_changed = false;
     for (const auto& c : e_.closures->TakeBefore(tick.time)) {
+      closures_changed = true;
       LoopClosureInput in;
       in.stamp_a = transport::FromWire(c->stamp_a());
       in.stamp_b = transport::FromWire(c->stamp_b());
@@ -126,7 +128,15 @@ class SubmapsNode final : public transport::Node {
       in.received = tick.time;
       if (std::optional<LoopClosureReport> r = map_->AddLoopClosure(in)) Note(*r);
     }
-    for (const LoopClosureReport& r : map_->TakeDecidedClosures(tick.time)) Note(r);
+    for (const LoopClosureReport& r : map_->TakeDecidedClosures(tick.time)) {
+      closures_changed = true;
+      Note(r);
+    }
+    // Accepted and waiting closures are persisted with the pose graph: place recognition does
+    // not send them again.
+    if (store_ && closures_changed) {
+      if (Status s = store_->WritePoseGraph(map_->State()); !s.ok()) return s;
+    }
 
     if (map_->solving() && tick.time >= solve_due_) {
       if (Status s = FinishSolve(); !s.ok()) return s;

@@ -57,16 +57,6 @@ struct GlobalMapConfig {
   void Validate(ConfigErrors& e) const;
 };
 
-// A place-recognition result: the body's relative pose between two past times.
-struct LoopClosureInput {
-  SimTime stamp_a;
-  SimTime stamp_b;
-  Pose4Dof T_Ba_Bb;
-  Eigen::Matrix4d information = Eigen::Matrix4d::Identity();
-  Transform T_B_S = Transform::Identity();  // the lidar mount
-  SimTime received;                         // when it arrived (for loop_closure_wait_s)
-};
-
 // What became of a loop closure. `error` is empty when it entered the graph.
 struct LoopClosureReport {
   SimTime stamp_a;
@@ -104,8 +94,9 @@ class GlobalMap {
   GlobalMap& operator=(const GlobalMap&) = delete;
 
   // A restarted process: the persisted submaps (any order) and pose graph (if one was written)
-  // give back the map as it was when they were written. Submaps newer than the pose graph are
-  // added as they were (needs_optimization() is then true: the next solve includes them).
+  // give back the map as it was when they were written, with its waiting closures. Submaps
+  // newer than the pose graph are added as they arrived. needs_optimization() says whether the
+  // restored graph has nodes or closures that no adopted solve has seen.
   static Result<std::unique_ptr<GlobalMap>> Restore(const GlobalMapConfig& config,
                                                     std::vector<voxel::Submap> submaps,
                                                     const std::optional<PoseGraphState>& state);
@@ -156,10 +147,11 @@ class GlobalMap {
   const LocalArea& local_area() const { return local_area_; }
   // The paper's "No Local Area" alternative: the same questions asked of the submaps directly.
   SubmapQuery DirectQuery() const;
-  // What to persist: the pose graph as the last solve left it (before any solve: as it is).
-  // Submaps added since are persisted as submap files and Restore adds them again, chained as
-  // they were; loop closures accepted since the last solve started are not in it.
-  PoseGraphState State() const { return solved_state_ ? *solved_state_ : graph_.State(); }
+  // What to persist: the pose graph as it is (the last adopted solve's estimates, nodes added
+  // since chained on them, every accepted closure) and the closures waiting for their submap.
+  // Submaps added after it was taken are persisted as submap files; Restore adds them again,
+  // chained as they were. A solve running meanwhile is not in it: the restored map solves again.
+  PoseGraphState State() const;
   const GlobalMapStats& stats() const { return stats_; }
   size_t waiting_closures() const { return waiting_.size(); }
 
@@ -185,7 +177,6 @@ class GlobalMap {
     double wall_s = 0.0;
   };
   std::future<Solved> solve_;
-  std::optional<PoseGraphState> solved_state_;
 };
 
 }  // namespace glocal::submaps

@@ -32,7 +32,8 @@
 // Header, 24 bytes, the same layout in every format version and both kinds:
 //   offset  type    field
 //   0       u8[8]   magic: "GLSUBMAP" (submap file) or "GLPGRAPH" (pose graph file)
-//   8       u32     format version; this code writes and reads version 1 only
+//   8       u32     format version; this code writes version 1 of submap files and
+//                   version 2 of pose graph files, and reads those and pose graph version 1
 //   12      u64     file size in bytes, header and trailing checksum included
 //   20      u32     CRC-32 of bytes [0, 20)
 // Body (per kind, below), then:
@@ -72,7 +73,8 @@
 // compression: about 70 % of a maze submap's allocated voxels were never observed, and a mask
 // costs 1 bit per voxel where a stored voxel costs 128.
 //
-// Pose graph body, version 1 (PoseGraphState):
+// Pose graph body, version 2 (PoseGraphState; version 1 ends after the optimized loop-closure
+// count: it reads as every node optimized and no waiting closures):
 //   u64     version
 //   u32     node count N (<= kMaxPoseGraphNodes)
 //   N x     u32 id (strictly increasing); f64[4] T_O_M_odometry x, y, z, yaw;
@@ -81,6 +83,11 @@
 //   L x     u32 id_a; u32 id_b (both node ids, different); f64[4] T_a_b x, y, z, yaw;
 //           f64[16] information, row-major
 //   u32     loop closures already optimized (<= L)
+//   u32     nodes already optimized (<= N; later nodes' estimates are chained by odometry)
+//   u32     waiting loop closure count W (<= kMaxLoopClosures)
+//   W x     i64 stamp_a ns; i64 stamp_b ns; f64[4] T_Ba_Bb x, y, z, yaw; f64[16] information,
+//           row-major; f64[3] T_B_S translation; f64[9] T_B_S rotation, row-major (a rotation
+//           as for T_O_S); i64 receive stamp ns
 // Every f64 of a pose or an information matrix must be finite.
 
 #include <cstdint>
@@ -98,7 +105,7 @@
 namespace glocal::submaps {
 
 inline constexpr uint32_t kSubmapFormatVersion = 1;
-inline constexpr uint32_t kPoseGraphFormatVersion = 1;
+inline constexpr uint32_t kPoseGraphFormatVersion = 2;
 inline constexpr size_t kPersistenceHeaderBytes = 24;
 // Bounds far above anything real (a maze submap holds ~100 scans and ~50 blocks) that keep a
 // crafted file from asking for absurd allocations.

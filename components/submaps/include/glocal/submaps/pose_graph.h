@@ -277,6 +277,7 @@ class PoseGraph {
   std::map<uint32_t, Node> nodes_;
   std::vector<RelativePoseEdge> loop_closures_;
   size_t loop_closures_optimized_ = 0;  // loop_closures_[0, this) were in an optimization
+  size_t nodes_optimized_ = 0;          // the first this many nodes were in an optimization
   std::vector<std::pair<uint32_t, uint32_t>> registration_pairs_;  // sorted, a < b
   uint64_t version_ = 0;
   EdgeCounts edge_counts_;

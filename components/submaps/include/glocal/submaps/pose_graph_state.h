@@ -1,7 +1,8 @@
 #pragma once
 
-// What the pose graph is, as data: its nodes' estimates and its accepted loop closures. The
-// PoseGraph exports and restores it; persistence writes and reads it; registration and odometry
+// What the pose graph is, as data: its nodes' estimates, its accepted loop closures and the
+// closures still waiting for their submap. The PoseGraph exports and restores the first two, the
+// GlobalMap adds the waiting ones; persistence writes and reads it; registration and odometry
 // edges are not part of it because they are rebuilt from the submaps themselves.
 
 #include <cstdint>
@@ -9,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "glocal/common/time.h"
 #include "glocal/common/transform.h"
 
 namespace glocal::submaps {
@@ -20,6 +22,16 @@ struct RelativePoseEdge {
   uint32_t id_b = 0;
   Pose4Dof T_a_b;
   Eigen::Matrix4d information = Eigen::Matrix4d::Identity();
+};
+
+// A place-recognition result: the body's relative pose between two past times.
+struct LoopClosureInput {
+  SimTime stamp_a;
+  SimTime stamp_b;
+  Pose4Dof T_Ba_Bb;
+  Eigen::Matrix4d information = Eigen::Matrix4d::Identity();
+  Transform T_B_S = Transform::Identity();  // the lidar mount
+  SimTime received;                         // when it arrived (for the wait for its submap)
 };
 
 struct PoseGraphState {
@@ -35,6 +47,12 @@ struct PoseGraphState {
   // loop_closures[0, this) have been through an optimization (a restored graph then knows
   // whether the next one starts with the registration-free pre-optimization).
   uint32_t loop_closures_optimized = 0;
+  // nodes[0, this) have estimates from an optimization; later ones are chained on them by
+  // odometry (a restored graph then knows that the next optimization has new nodes).
+  uint32_t nodes_optimized = 0;
+  // Closures received whose newer stamp lies beyond the newest submap: the global map maps them
+  // to submaps when those arrive (arrival order). Not part of the PoseGraph itself.
+  std::vector<LoopClosureInput> waiting_closures;
 };
 
 }  // namespace glocal::submaps
