@@ -1,5 +1,6 @@
 # Pure core shared by the mapping components: block-hashed TSDF/ESDF layers, the projective
-# lidar integrator and its exact inverse, the ESDF, map queries, meshing and PCD export.
+# lidar integrator and its exact inverse, the ESDF, map queries, meshing and PCD export, and
+# the spatial index of submaps.
 # PCL's io component needs MPI's C target first (fastdds_notes.md §9).
 find_package(MPI COMPONENTS C)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
@@ -10,7 +11,8 @@ add_library(glocal_voxel
   src/grid.cc
   src/mesh_extraction.cc
   src/projective_integrator.cc
-  src/queries.cc)
+  src/queries.cc
+  src/spatial_index.cc)
 target_include_directories(glocal_voxel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(glocal_voxel PUBLIC glocal_common glocal_world Eigen3::Eigen Threads::Threads
   PRIVATE ${PCL_LIBRARIES})

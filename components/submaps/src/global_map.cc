@@ -17,7 +17,8 @@ Eigen::AlignedBox3d BoundsInO(const ProcessedSubmap& s, const Pose4Dof& T_O_M) {
   Eigen::AlignedBox3d out;
   if (s.observed_bounds_M.isEmpty()) return out;
   const Eigen::AlignedBox3d b = s.observed_bounds_M.cast<double>();
-  for (int c = 0; c < 8; ++c) out.extend(T_O_M * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  for (int c = 0; c < 8; ++c)
+    out.extend(T_O_M * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
   return out;
 }
 
@@ -139,10 +140,10 @@ void GlobalMap::SetPoses(std::map<uint32_t, Pose4Dof> poses) {
     auto old = poses_.find(id);
     const ProcessedSubmap& s = submaps_.at(id);
     if (old == poses_.end()) {
-      index_.Insert(id, pose, s);
+      index_.Insert(id, pose, s.grid(), s.ObservedBlocks());
     } else if (!old->second.IsApprox(pose, 0.0)) {
       // Any move re-indexes: the cells are exact bounds, and re-hashing costs O(blocks).
-      index_.Update(id, pose, s);
+      index_.Update(id, pose, s.grid(), s.ObservedBlocks());
       ++stats_.rehashed;
     }
   }
@@ -194,9 +195,9 @@ std::optional<LoopClosureReport> GlobalMap::TryLoopClosure(const LoopClosureInpu
   RelativePoseEdge verified = *edge;
   verified.T_a_b = refined->T_a_b;
   const std::map<uint32_t, Pose4Dof> estimates = graph_.Estimates();
-  if (Status s = CheckConsistency(verified, estimates.at(verified.id_a),
-                                  estimates.at(verified.id_b),
-                                  PathLengthM(verified.id_a, verified.id_b), config_.loop_closure);
+  if (Status s =
+          CheckConsistency(verified, estimates.at(verified.id_a), estimates.at(verified.id_b),
+                           PathLengthM(verified.id_a, verified.id_b), config_.loop_closure);
       !s.ok()) {
     return reject("inconsistent with the map: " + s.reason());
   }
@@ -261,7 +262,8 @@ void GlobalMap::StartOptimization() {
   solve_ = std::async(std::launch::async, [graph = graph_]() mutable {
     const auto t0 = std::chrono::steady_clock::now();
     OptimizeResult result = graph.Optimize();
-    return Solved{.graph = std::move(graph), .result = std::move(result), .wall_s = SecondsSince(t0)};
+    return Solved{
+        .graph = std::move(graph), .result = std::move(result), .wall_s = SecondsSince(t0)};
   });
 }
 

@@ -64,7 +64,7 @@ LocalArea::LocalArea(const voxel::LayerConfig& layer, const LocalAreaConfig& con
 }
 
 std::vector<uint32_t> LocalArea::OverlapSet(std::span<const voxel::BlockIndex> window_blocks_O,
-                                            const SpatialIndex& index) const {
+                                            const voxel::SpatialIndex& index) const {
   const voxel::Grid& grid = layer_.grid();
   const Eigen::Vector3d extent = Eigen::Vector3d::Constant(grid.block_size());
   const Eigen::Vector3d margin = Eigen::Vector3d::Constant(config_.window_margin_m);
@@ -86,13 +86,13 @@ bool LocalArea::Moved(const Pose4Dof& from, const Pose4Dof& to) const {
 Result<LocalAreaUpdate> LocalArea::Update(std::span<const voxel::BlockIndex> window_blocks_O,
                                           const std::map<uint32_t, Pose4Dof>& poses,
                                           const std::map<uint32_t, ProcessedSubmap>& submaps,
-                                          const SpatialIndex& index) {
+                                          const voxel::SpatialIndex& index) {
   return Update(window_blocks_O, poses, LookupIn(submaps), index);
 }
 
 Result<LocalAreaUpdate> LocalArea::Update(std::span<const voxel::BlockIndex> window_blocks_O,
                                           const std::map<uint32_t, Pose4Dof>& poses,
-                                          const SubmapLookup& submaps, const SpatialIndex& index) {
+                                          const SubmapLookup& submaps, const voxel::SpatialIndex& index) {
   const std::vector<uint32_t> overlap = OverlapSet(window_blocks_O, index);
   LocalAreaUpdate update;
   // Everything is checked before anything changes, so a failed update leaves the layer intact.

@@ -18,6 +18,13 @@ int32_t ObservedBits::count() const {
   return n;
 }
 
+std::vector<voxel::BlockIndex> ProcessedSubmap::ObservedBlocks() const {
+  std::vector<voxel::BlockIndex> out;
+  out.reserve(observed.size());
+  for (const auto& [b, bits] : observed) out.push_back(b);
+  return out;
+}
+
 bool ProcessedSubmap::Observed(const voxel::VoxelIndex& v_M) const {
   const voxel::Grid& g = grid();
   auto it = observed.find(g.BlockOf(v_M));
@@ -40,7 +47,9 @@ ProcessedSubmap ProcessSubmap(voxel::Submap submap, const SubmapProcessingConfig
   const ConfigErrors errors = ValidateConfig(config, "submap_processing");
   if (!errors.ok()) Die("invalid SubmapProcessingConfig:\n" + errors.ToString());
   voxel::EsdfLayer esdf_layer(submap.tsdf.config());
-  ProcessedSubmap out{.submap = std::move(submap), .esdf = std::move(esdf_layer), .surface_M = {},
+  ProcessedSubmap out{.submap = std::move(submap),
+                      .esdf = std::move(esdf_layer),
+                      .surface_M = {},
                       .observed_bounds_M = {}};
   const voxel::TsdfLayer& tsdf = out.submap.tsdf;
   const voxel::Grid& grid = tsdf.grid();

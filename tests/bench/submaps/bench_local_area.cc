@@ -12,7 +12,7 @@
 //                              beforehand), so each Update re-merges all of them
 //   BM_QueryLocalArea/N        StateAt on a fixed set of points in the window's blocks, on the
 //   BM_QuerySubmaps/N          merged layer vs asking the index and every submap (SubmapQuery)
-//   BM_IndexInsertRemove/N     SpatialIndex::Insert + Remove of one submap, N indexed
+//   BM_IndexInsertRemove/N     voxel::SpatialIndex::Insert + Remove of one submap, N indexed
 //
 // The collection: the real submaps of the first 120 s of the maze route flight (drift free,
 // ~20 submaps, ids 0, 1, ... at their true poses); for N = 10 only the first 10. Larger N add
@@ -40,8 +40,8 @@
 
 #include "glocal/common/random.h"
 #include "glocal/submaps/local_area.h"
-#include "glocal/submaps/spatial_index.h"
 #include "glocal/submaps/submap_query.h"
+#include "glocal/voxel/spatial_index.h"
 #include "test_support.h"
 
 namespace glocal::submaps {
@@ -66,8 +66,8 @@ struct Mission {
   std::vector<uint32_t> original;  // id -> index into *real
   std::map<uint32_t, Pose4Dof> poses;
   std::map<uint32_t, Pose4Dof> moved_poses;  // every pose 0.3 m away
-  std::unique_ptr<SpatialIndex> index;
-  std::unique_ptr<SpatialIndex> moved_index;
+  std::unique_ptr<voxel::SpatialIndex> index;
+  std::unique_ptr<voxel::SpatialIndex> moved_index;
   SubmapLookup lookup;
 
   const ProcessedSubmap& at(uint32_t id) const { return (*real)[original[id]]; }
@@ -133,12 +133,12 @@ const Mission& GetMission(int64_t num_submaps, int64_t revisit_percent) {
     m.poses.emplace(m.original.size() - 1, (*m.real)[o].submap.T_O_M);
     m.moved_poses.emplace(m.original.size() - 1, (*m.real)[o].submap.T_O_M);
   }
-  m.index = std::make_unique<SpatialIndex>(SpatialIndexConfig{});
-  m.moved_index = std::make_unique<SpatialIndex>(SpatialIndexConfig{});
+  m.index = std::make_unique<voxel::SpatialIndex>(voxel::SpatialIndexConfig{});
+  m.moved_index = std::make_unique<voxel::SpatialIndex>(voxel::SpatialIndexConfig{});
   for (const auto& [id, pose] : m.poses) {
     if (id >= num_submaps) break;
-    m.index->Insert(id, pose, m.at(id));
-    m.moved_index->Insert(id, m.moved_poses.at(id), m.at(id));
+    m.index->Insert(id, pose, m.at(id).grid(), m.at(id).ObservedBlocks());
+    m.moved_index->Insert(id, m.moved_poses.at(id), m.at(id).grid(), m.at(id).ObservedBlocks());
   }
   const Mission* self = &m;
   m.lookup = [self](uint32_t id) -> const ProcessedSubmap* {
@@ -151,11 +151,12 @@ const voxel::LayerConfig& Layer() { return test::MazeSubmaps(kFlightS)[0].submap
 
 void BM_LocalAreaUpdate(benchmark::State& state) {
   const Mission& m = GetMission(state.range(0), state.range(1));
-  SpatialIndex index = *m.index;  // this run's arrivals come and go in a copy
+  voxel::SpatialIndex index = *m.index;  // this run's arrivals come and go in a copy
   LocalArea area(Layer(), LocalAreaConfig{});
   const auto prepare_step = [&](int64_t k) {
     const uint32_t arrival = m.num_submaps + static_cast<uint32_t>(k);
-    index.Insert(arrival, m.poses.at(arrival), m.at(arrival));
+    index.Insert(arrival, m.poses.at(arrival), m.at(arrival).grid(),
+                 m.at(arrival).ObservedBlocks());
     if (k >= kStay) index.Remove(arrival - kStay);
     return m.Window(m.NewestAt(k));
   };
@@ -283,10 +284,11 @@ BENCHMARK(BM_QuerySubmaps)
 
 void BM_IndexInsertRemove(benchmark::State& state) {
   const Mission& m = GetMission(state.range(0), 10);
-  SpatialIndex index = *m.index;
+  voxel::SpatialIndex index = *m.index;
   const uint32_t arrival = m.num_submaps;
   for (auto _ : state) {
-    index.Insert(arrival, m.poses.at(arrival), m.at(arrival));
+    index.Insert(arrival, m.poses.at(arrival), m.at(arrival).grid(),
+                 m.at(arrival).ObservedBlocks());
     index.Remove(arrival);
   }
   state.counters["cells"] = static_cast<double>(index.num_cells());

@@ -43,12 +43,13 @@ std::map<uint32_t, Pose4Dof> PoseMap(const std::vector<Pose4Dof>& poses) {
 }
 
 // Re-indexes every submap at its pose in `poses`.
-void Reindex(SpatialIndex& index, const Collection& c, const std::map<uint32_t, Pose4Dof>& poses) {
+void Reindex(voxel::SpatialIndex& index, const Collection& c,
+             const std::map<uint32_t, Pose4Dof>& poses) {
   for (const auto& [id, pose] : poses) {
     if (index.Contains(id)) {
-      index.Update(id, pose, c.at(id));
+      index.Update(id, pose, c.at(id).grid(), c.at(id).ObservedBlocks());
     } else {
-      index.Insert(id, pose, c.at(id));
+      index.Insert(id, pose, c.at(id).grid(), c.at(id).ObservedBlocks());
     }
   }
 }
@@ -126,7 +127,7 @@ TEST(LocalArea, AnySequenceEqualsAFreshMergeOfTheCurrentSet) {
   };
   const std::vector<Step> steps = {{{2, 3}, 0},     {{3, 4}, 1}, {{4, 5}, 4}, {{n + 3, n + 4}, 2},
                                    {{6, n + 7}, 3}, {{5, 6}, 0}, {{7, 8}, 2}, {{7, 8}, 5}};
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   LocalArea area(MazeLayer(), LocalAreaConfig{});
   size_t integrated = 0, deintegrated = 0, reintegrated = 0, kept_old_pose = 0;
   for (size_t k = 0; k < steps.size(); ++k) {
@@ -218,7 +219,7 @@ TEST(LocalArea, MergesOnlySubmapsNearTheWindow) {
   // Id 100: submap 0's data 500 m away (another part of a long mission).
   c.copies.emplace(100, 0);
   poses.emplace(100, Nudged(poses.at(0), {500.0, 0.0, 0.0}, 0.0));
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   Reindex(index, c, poses);
   LocalArea area(MazeLayer(), LocalAreaConfig{});
   const std::vector<voxel::BlockIndex> window = WindowBlocks(c, poses, {0, 1});
@@ -238,7 +239,7 @@ TEST(LocalArea, MergesOnlySubmapsNearTheWindow) {
 TEST(LocalArea, ReMergesOnlyBeyondTheThresholds) {
   const Collection c;
   std::map<uint32_t, Pose4Dof> poses = PoseMap(test::TruePoses(c.submaps));
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   Reindex(index, c, poses);
   LocalArea area(MazeLayer(), LocalAreaConfig{});
   const std::vector<voxel::BlockIndex> window = WindowBlocks(c, poses, {4});
@@ -265,7 +266,7 @@ TEST(LocalArea, ReMergesOnlyBeyondTheThresholds) {
 TEST(LocalArea, FailuresNameTheSubmapAndChangeNothing) {
   Collection c;
   std::map<uint32_t, Pose4Dof> poses = PoseMap(test::TruePoses(c.submaps));
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   Reindex(index, c, poses);
   LocalArea area(MazeLayer(), LocalAreaConfig{});
   const std::vector<voxel::BlockIndex> window = WindowBlocks(c, poses, {2, 3});
@@ -275,7 +276,7 @@ TEST(LocalArea, FailuresNameTheSubmapAndChangeNothing) {
 
   // An indexed submap without a pose.
   c.copies.emplace(50, 3);
-  index.Insert(50, poses.at(3), c.at(50));
+  index.Insert(50, poses.at(3), c.at(50).grid(), c.at(50).ObservedBlocks());
   Result<LocalAreaUpdate> u = area.Update(window, poses, c.Lookup(), index);
   ASSERT_FALSE(u.ok());
   EXPECT_NE(u.reason().find("submap 50"), std::string::npos) << u.reason();
@@ -325,7 +326,7 @@ TEST(SubmapQuery, AnswersLikeTheLocalAreaOnRandomPoints) {
   // A revisit: submap 5's data again, 0.4 m and 10 degrees off, under id 30.
   c.copies.emplace(30, 5);
   poses.emplace(30, Nudged(poses.at(5), {0.4, -0.2, 0.0}, 10 * std::numbers::pi / 180));
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   Reindex(index, c, poses);
   LocalArea area(MazeLayer(), LocalAreaConfig{});
   const std::vector<voxel::BlockIndex> window = WindowBlocks(c, poses, {5, 6});

@@ -1,7 +1,7 @@
 // The spatial index: conservative coverage of submaps at any 4-DoF pose, update and removal,
 // point / box / overlap queries against a brute-force reading of the per-submap cells.
 
-#include "glocal/submaps/spatial_index.h"
+#include "glocal/voxel/spatial_index.h"
 
 #include <gtest/gtest.h>
 
@@ -40,7 +40,7 @@ Eigen::AlignedBox3d ObservedBlocksBoxO(const ProcessedSubmap& s, const Pose4Dof&
   return box;
 }
 
-Eigen::AlignedBox3d CellBox(const CellIndex& cell, double size) {
+Eigen::AlignedBox3d CellBox(const voxel::CellIndex& cell, double size) {
   const Eigen::Vector3d lo = cell.cast<double>() * size;
   return {lo, lo + Eigen::Vector3d::Constant(size)};
 }
@@ -48,7 +48,7 @@ Eigen::AlignedBox3d CellBox(const CellIndex& cell, double size) {
 TEST(SpatialIndex, CoversEveryObservedVoxelAtRandomPoses) {
   const std::vector<ProcessedSubmap>& submaps = test::MazeSubmaps();
   ASSERT_GE(submaps.size(), 4u);
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   Rng rng(7, "test/spatial_index/poses");
   std::map<uint32_t, Pose4Dof> poses;
   size_t checked = 0;
@@ -58,7 +58,7 @@ TEST(SpatialIndex, CoversEveryObservedVoxelAtRandomPoses) {
     const Pose4Dof pose(
         Eigen::Vector3d(rng.Uniform(-40, 40), rng.Uniform(-40, 40), rng.Uniform(-5, 5)),
         id == 0 ? std::numbers::pi / 4 : rng.Uniform(-std::numbers::pi, std::numbers::pi));
-    index.Insert(id, pose, s);
+    index.Insert(id, pose, s.grid(), s.ObservedBlocks());
     poses.emplace(id, pose);
     for (const Eigen::Vector3d& p : ObservedCentresO(s, pose)) {
       const std::vector<uint32_t> ids = index.SubmapsAt(p);
@@ -71,7 +71,7 @@ TEST(SpatialIndex, CoversEveryObservedVoxelAtRandomPoses) {
   for (const auto& [id, pose] : poses) {
     const Eigen::AlignedBox3d bounds = ObservedBlocksBoxO(submaps[id % 4], pose);
     ASSERT_FALSE(index.CellsOf(id).empty());
-    for (const CellIndex& cell : index.CellsOf(id)) {
+    for (const voxel::CellIndex& cell : index.CellsOf(id)) {
       EXPECT_FALSE(CellBox(cell, index.cell_size()).intersection(bounds).isEmpty())
           << "submap " << id << " cell " << cell.transpose();
     }
@@ -80,17 +80,17 @@ TEST(SpatialIndex, CoversEveryObservedVoxelAtRandomPoses) {
 
 TEST(SpatialIndex, UpdateMovesAndRemoveForgets) {
   const std::vector<ProcessedSubmap>& submaps = test::MazeSubmaps();
-  SpatialIndex index(SpatialIndexConfig{});
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   const Pose4Dof here = submaps[2].submap.T_O_M;
   const Pose4Dof there(here.position() + Eigen::Vector3d(200.0, -100.0, 3.0), 1.0);
-  index.Insert(2, here, submaps[2]);
-  index.Insert(5, submaps[5].submap.T_O_M, submaps[5]);
+  index.Insert(2, here, submaps[2].grid(), submaps[2].ObservedBlocks());
+  index.Insert(5, submaps[5].submap.T_O_M, submaps[5].grid(), submaps[5].ObservedBlocks());
   const size_t cells_of_5 = index.CellsOf(5).size();
   const std::vector<Eigen::Vector3d> old_points = ObservedCentresO(submaps[2], here);
   const std::vector<Eigen::Vector3d> new_points = ObservedCentresO(submaps[2], there);
   ASSERT_FALSE(old_points.empty());
 
-  index.Update(2, there, submaps[2]);
+  index.Update(2, there, submaps[2].grid(), submaps[2].ObservedBlocks());
   EXPECT_EQ(index.num_submaps(), 2u);
   for (size_t k = 0; k < old_points.size(); k += 37) {
     const std::vector<uint32_t> at_old = index.SubmapsAt(old_points[k]);
@@ -115,11 +115,12 @@ TEST(SpatialIndex, BoxAndOverlapQueriesMatchBruteForce) {
   const std::vector<ProcessedSubmap>& submaps = test::MazeSubmaps();
   const std::vector<Pose4Dof> poses =
       test::DriftedPoses(test::TruePoses(submaps), 0.2, 0.05, 0.03, /*seed=*/3);
-  SpatialIndex index(SpatialIndexConfig{});
-  for (uint32_t id = 0; id < submaps.size(); ++id) index.Insert(id, poses[id], submaps[id]);
+  voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
+  for (uint32_t id = 0; id < submaps.size(); ++id)
+    index.Insert(id, poses[id], submaps[id].grid(), submaps[id].ObservedBlocks());
 
   const auto touches = [&](uint32_t id, const Eigen::AlignedBox3d& box) {
-    for (const CellIndex& c : index.CellsOf(id)) {
+    for (const voxel::CellIndex& c : index.CellsOf(id)) {
       if (!CellBox(c, index.cell_size()).intersection(box).isEmpty()) return true;
     }
     return false;
@@ -155,12 +156,12 @@ TEST(SpatialIndex, BoxAndOverlapQueriesMatchBruteForce) {
   EXPECT_EQ(index.SubmapsInBox(huge).size(), submaps.size());
 
   for (uint32_t id = 0; id < submaps.size(); ++id) {
-    const std::vector<CellIndex>& mine = index.CellsOf(id);
+    const std::vector<voxel::CellIndex>& mine = index.CellsOf(id);
     std::vector<uint32_t> expected;
     for (uint32_t other = 0; other < submaps.size(); ++other) {
       if (other == id) continue;
-      const std::vector<CellIndex>& theirs = index.CellsOf(other);
-      const bool share = std::any_of(mine.begin(), mine.end(), [&](const CellIndex& c) {
+      const std::vector<voxel::CellIndex>& theirs = index.CellsOf(other);
+      const bool share = std::any_of(mine.begin(), mine.end(), [&](const voxel::CellIndex& c) {
         return std::binary_search(theirs.begin(), theirs.end(), c, voxel::IndexLess);
       });
       if (share) expected.push_back(other);
@@ -175,17 +176,17 @@ TEST(SpatialIndex, BoxAndOverlapQueriesMatchBruteForce) {
 
 TEST(SpatialIndex, SameInsertionsSameCellsInAnyOrder) {
   const std::vector<ProcessedSubmap>& submaps = test::MazeSubmaps();
-  SpatialIndex forward(SpatialIndexConfig{}), backward(SpatialIndexConfig{});
+  voxel::SpatialIndex forward(voxel::SpatialIndexConfig{}), backward(voxel::SpatialIndexConfig{});
   for (uint32_t id = 0; id < submaps.size(); ++id) {
-    forward.Insert(id, submaps[id].submap.T_O_M, submaps[id]);
+    forward.Insert(id, submaps[id].submap.T_O_M, submaps[id].grid(), submaps[id].ObservedBlocks());
   }
   for (uint32_t id = static_cast<uint32_t>(submaps.size()); id-- > 0;) {
-    backward.Insert(id, submaps[id].submap.T_O_M, submaps[id]);
+    backward.Insert(id, submaps[id].submap.T_O_M, submaps[id].grid(), submaps[id].ObservedBlocks());
   }
   ASSERT_EQ(forward.num_cells(), backward.num_cells());
   for (uint32_t id = 0; id < submaps.size(); ++id) {
     EXPECT_EQ(forward.CellsOf(id), backward.CellsOf(id));
-    for (const CellIndex& c : forward.CellsOf(id)) {
+    for (const voxel::CellIndex& c : forward.CellsOf(id)) {
       const Eigen::Vector3d centre = (c.cast<double>().array() + 0.5) * forward.cell_size();
       EXPECT_EQ(forward.SubmapsAt(centre), backward.SubmapsAt(centre));
     }
@@ -193,7 +194,7 @@ TEST(SpatialIndex, SameInsertionsSameCellsInAnyOrder) {
 }
 
 TEST(SpatialIndex, ConfigValidationNamesTheField) {
-  SpatialIndexConfig config;
+  voxel::SpatialIndexConfig config;
   EXPECT_TRUE(ValidateConfig(config).ok());
   config.cell_size_m = 0.0;
   const ConfigErrors errors = ValidateConfig(config, "spatial_index");

@@ -26,16 +26,16 @@
 #include "glocal/submaps/local_area.h"
 #include "glocal/submaps/loop_closure.h"
 #include "glocal/submaps/pose_graph.h"
-#include "glocal/submaps/spatial_index.h"
 #include "glocal/submaps/submap_data.h"
 #include "glocal/submaps/submap_query.h"
+#include "glocal/voxel/spatial_index.h"
 
 namespace glocal::submaps {
 
 struct GlobalMapConfig {
   voxel::LayerConfig layer;  // must equal the sliding window's
   SubmapProcessingConfig processing;
-  SpatialIndexConfig spatial_index;
+  voxel::SpatialIndexConfig spatial_index;
   PoseGraphConfig pose_graph;
   LoopClosureConfig loop_closure;
   LocalAreaConfig local_area;
@@ -142,7 +142,7 @@ class GlobalMap {
   const std::map<uint32_t, Pose4Dof>& poses() const { return poses_; }
   uint64_t pose_version() const { return graph_.version(); }
   const std::map<uint32_t, ProcessedSubmap>& submaps() const { return submaps_; }
-  const SpatialIndex& spatial_index() const { return index_; }
+  const voxel::SpatialIndex& spatial_index() const { return index_; }
   const PoseGraph& pose_graph() const { return graph_; }
   const LocalArea& local_area() const { return local_area_; }
   // The paper's "No Local Area" alternative: the same questions asked of the submaps directly.
@@ -163,7 +163,7 @@ class GlobalMap {
 
   GlobalMapConfig config_;
   std::map<uint32_t, ProcessedSubmap> submaps_;  // node addresses stay put (the graph keeps them)
-  SpatialIndex index_;
+  voxel::SpatialIndex index_;
   PoseGraph graph_;
   LocalArea local_area_;
   std::map<uint32_t, Pose4Dof> poses_;

@@ -25,10 +25,10 @@
 #include "glocal/common/config.h"
 #include "glocal/common/result.h"
 #include "glocal/common/transform.h"
-#include "glocal/submaps/spatial_index.h"
 #include "glocal/submaps/submap_data.h"
 #include "glocal/submaps/submap_query.h"
 #include "glocal/voxel/grid.h"
+#include "glocal/voxel/spatial_index.h"
 #include "glocal/voxel/voxels.h"
 
 namespace glocal::submaps {
@@ -80,15 +80,15 @@ class LocalArea : public LocalMapView {
   // submap has another layer config, or a submap to remove can no longer be looked up.
   Result<LocalAreaUpdate> Update(std::span<const voxel::BlockIndex> window_blocks_O,
                                  const std::map<uint32_t, Pose4Dof>& poses,
-                                 const SubmapLookup& submaps, const SpatialIndex& index);
+                                 const SubmapLookup& submaps, const voxel::SpatialIndex& index);
   Result<LocalAreaUpdate> Update(std::span<const voxel::BlockIndex> window_blocks_O,
                                  const std::map<uint32_t, Pose4Dof>& poses,
                                  const std::map<uint32_t, ProcessedSubmap>& submaps,
-                                 const SpatialIndex& index);
+                                 const voxel::SpatialIndex& index);
 
   // The submaps Update would merge for this window (sorted ids).
   std::vector<uint32_t> OverlapSet(std::span<const voxel::BlockIndex> window_blocks_O,
-                                   const SpatialIndex& index) const;
+                                   const voxel::SpatialIndex& index) const;
 
   const voxel::TsdfLayer& layer() const { return layer_; }
   // Merged submaps and the pose each was merged with.

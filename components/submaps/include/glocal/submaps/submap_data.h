@@ -49,7 +49,7 @@ class ObservedBits {
 };
 
 struct ProcessedSubmap {
-  voxel::Submap submap;  // id, time span, odometry poses, TSDF in M
+  voxel::Submap submap;   // id, time span, odometry poses, TSDF in M
   voxel::EsdfLayer esdf;  // in M
   // Isosurface vertices in M, deduplicated, in a fixed order (blocks in IndexLess order).
   std::vector<Eigen::Vector3f> surface_M;
@@ -62,6 +62,8 @@ struct ProcessedSubmap {
   uint32_t id() const { return submap.id; }
   const voxel::Grid& grid() const { return submap.tsdf.grid(); }
   bool Observed(const voxel::VoxelIndex& v_M) const;
+  // The keys of `observed` (what the spatial index covers).
+  std::vector<voxel::BlockIndex> ObservedBlocks() const;
   // The sensor's odometry pose at `stamp` by zeroth-order hold over the submap's scans (the
   // latest scan at or before it); nullopt outside [start, end].
   std::optional<Transform> SensorPoseAt(SimTime stamp) const;

@@ -19,9 +19,9 @@
 
 #include "glocal/common/config.h"
 #include "glocal/common/transform.h"
-#include "glocal/submaps/spatial_index.h"
 #include "glocal/submaps/submap_data.h"
 #include "glocal/voxel/grid.h"
+#include "glocal/voxel/spatial_index.h"
 #include "glocal/voxel/voxels.h"
 
 namespace glocal::submaps {
@@ -85,7 +85,7 @@ class SubmapQuery : public LocalMapView {
   // id the index returns must have a pose and a submap (aborts otherwise). The config must be
   // valid (aborts otherwise).
   SubmapQuery(const voxel::LayerConfig& layer, const SubmapQueryConfig& config,
-              const SpatialIndex& index, const std::map<uint32_t, Pose4Dof>& poses,
+              const voxel::SpatialIndex& index, const std::map<uint32_t, Pose4Dof>& poses,
               SubmapLookup submaps);
 
   voxel::VoxelState StateAt(const Eigen::Vector3d& p_O) const override;
@@ -99,7 +99,7 @@ class SubmapQuery : public LocalMapView {
 
   voxel::Grid grid_;
   float occupied_distance_m_;
-  const SpatialIndex& index_;
+  const voxel::SpatialIndex& index_;
   const std::map<uint32_t, Pose4Dof>& poses_;
   SubmapLookup submaps_;
 };

@@ -1,4 +1,4 @@
-#include "glocal/submaps/spatial_index.h"
+#include "glocal/voxel/spatial_index.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "glocal/common/result.h"
 
-namespace glocal::submaps {
+namespace glocal::voxel {
 namespace {
 
 // Block boxes are widened by this much so that rounding in the corner transform can never
@@ -16,7 +16,7 @@ namespace {
 constexpr double kBoxPaddingM = 1e-6;
 
 void SortUnique(std::vector<CellIndex>& cells) {
-  std::sort(cells.begin(), cells.end(), voxel::IndexLess);
+  std::sort(cells.begin(), cells.end(), IndexLess);
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
 }
 
@@ -54,15 +54,15 @@ void SpatialIndex::AppendCells(const Eigen::AlignedBox3d& box_O,
   }
 }
 
-void SpatialIndex::Insert(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSubmap& submap) {
+void SpatialIndex::Insert(uint32_t id, const Pose4Dof& T_O_M, const Grid& grid,
+                          std::span<const BlockIndex> blocks_M) {
   if (cells_of_.contains(id)) {
     Die("SpatialIndex::Insert: submap " + std::to_string(id) +
         " is already indexed (use Update to move it)");
   }
-  const voxel::Grid& grid = submap.grid();
   const double bs = grid.block_size();
   std::vector<CellIndex> cells;
-  for (const auto& [block, bits] : submap.observed) {
+  for (const BlockIndex& block : blocks_M) {
     const Eigen::Vector3d origin_M = grid.BlockOrigin(block);
     Eigen::AlignedBox3d box_O;
     for (int corner = 0; corner < 8; ++corner) {
@@ -82,9 +82,10 @@ void SpatialIndex::Insert(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSub
   cells_of_.emplace(id, std::move(cells));
 }
 
-void SpatialIndex::Update(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSubmap& submap) {
+void SpatialIndex::Update(uint32_t id, const Pose4Dof& T_O_M, const Grid& grid,
+                          std::span<const BlockIndex> blocks_M) {
   if (!Remove(id)) Die("SpatialIndex::Update: submap " + std::to_string(id) + " is not indexed");
-  Insert(id, T_O_M, submap);
+  Insert(id, T_O_M, grid, blocks_M);
 }
 
 bool SpatialIndex::Remove(uint32_t id) {
@@ -160,4 +161,4 @@ const std::vector<CellIndex>& SpatialIndex::CellsOf(uint32_t id) const {
   return it->second;
 }
 
-}  // namespace glocal::submaps
+}  // namespace glocal::voxel

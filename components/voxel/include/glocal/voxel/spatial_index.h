@@ -21,10 +21,9 @@
 
 #include "glocal/common/config.h"
 #include "glocal/common/transform.h"
-#include "glocal/submaps/submap_data.h"
 #include "glocal/voxel/grid.h"
 
-namespace glocal::submaps {
+namespace glocal::voxel {
 
 struct SpatialIndexConfig {
   // One block at 0.2 m x 16 in the original; here any positive size.
@@ -44,11 +43,13 @@ class SpatialIndex {
   // The config must be valid (ValidateConfig); an invalid one aborts.
   explicit SpatialIndex(const SpatialIndexConfig& config);
 
-  // Adds submap `id` (the id is the caller's key; submap.id() is not read) at pose T_O_M.
-  // Aborts if the id is already indexed.
-  void Insert(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSubmap& submap);
+  // Adds submap `id` at pose T_O_M, covering its blocks (indices in `grid`, in M; the blocks
+  // with observed space). Aborts if the id is already indexed.
+  void Insert(uint32_t id, const Pose4Dof& T_O_M, const Grid& grid,
+              std::span<const BlockIndex> blocks_M);
   // Re-inserts an indexed submap at a new pose. Aborts if the id is not indexed.
-  void Update(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSubmap& submap);
+  void Update(uint32_t id, const Pose4Dof& T_O_M, const Grid& grid,
+              std::span<const BlockIndex> blocks_M);
   // Removes a submap in O(its cells); false if it was not indexed.
   bool Remove(uint32_t id);
 
@@ -77,8 +78,8 @@ class SpatialIndex {
 
   double cell_size_;
   // Each cell's ids, sorted; a cell is erased when its last id leaves.
-  std::unordered_map<CellIndex, std::vector<uint32_t>, voxel::IndexHash> ids_in_;
+  std::unordered_map<CellIndex, std::vector<uint32_t>, IndexHash> ids_in_;
   std::map<uint32_t, std::vector<CellIndex>> cells_of_;
 };
 
-}  // namespace glocal::submaps
+}  // namespace glocal::voxel
