@@ -1,0 +1,145 @@
+#pragma once
+
+// Global frontiers that stay correct while the map deforms (paper §"Submap Frontiers",
+// reference §7.2): every submap's candidates, placed in the odometry frame O with its current
+// pose, meet in one 3-D spatial hash where duplicates from overlapping submaps collapse; a
+// candidate that another submap (or the sliding window, or the local area) has observed is
+// inactive; the active ones are clustered by region growing (26-connectivity) and clusters below
+// a minimum size are dropped. An empty set after a complete check means "explored".
+//
+// Incremental: a submap is placed when it arrives and re-placed only when its pose moved by more
+// than a threshold; whether a candidate is observed by the submaps is cached and re-checked only
+// inside the bounds of submaps added, moved or removed there. An update then costs O(candidates
+// in those bounds x the submaps overlapping them) plus O(active candidates) for the window check
+// and the clustering, independent of how many submaps the mission has.
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "glocal/common/config.h"
+#include "glocal/common/result.h"
+#include "glocal/common/transform.h"
+#include "glocal/frontiers/submap_frontiers.h"
+#include "glocal/voxel/grid.h"
+#include "glocal/voxel/spatial_index.h"
+
+namespace glocal::frontiers {
+
+// Space observed outside the submaps (the sliding window, the local area), in O.
+class ObservedView {
+ public:
+  virtual ~ObservedView() = default;
+  virtual bool Observed(const Eigen::Vector3d& p_O) const = 0;
+};
+
+struct FrontierCluster {
+  Eigen::Vector3d centroid_O = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> points_O;  // voxel centres, in the order region growing met them
+  std::vector<uint32_t> owners;           // submaps whose candidates they are, sorted (Ours only)
+};
+
+struct FrontierSet {
+  std::vector<FrontierCluster> clusters;  // by their first voxel in IndexLess order
+  uint64_t candidates = 0;                // distinct candidate voxels in O
+  uint64_t active = 0;                    // observed by nothing
+  uint64_t small_clusters = 0;            // dropped, below the minimum size
+  uint64_t rechecked = 0;                 // candidates whose submap observation was re-checked
+  uint64_t replaced = 0;                  // submaps re-placed because their pose moved
+  bool explored() const { return clusters.empty(); }
+};
+
+struct FrontierTrackerConfig {
+  voxel::LayerConfig layer;  // the submaps' voxel grid
+  CandidateConfig candidates;
+  voxel::SpatialIndexConfig spatial_index;
+  // Clusters with fewer voxels are dropped (reference §7.2: maze 100, tunnels 200, about 4 m² of
+  // frontier surface at 100).
+  int32_t min_cluster_voxels = 100;
+  // A submap is re-placed when its pose moved farther than either threshold since it was placed.
+  double reposition_distance_m = 0.1;
+  double reposition_yaw_deg = 1.0;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("layer", layer, "voxel grid of the submaps (the sliding window's)");
+    v("candidates", candidates, "per-submap frontier candidates");
+    v("spatial_index", spatial_index, "coarse grid of submap ids in the odometry frame");
+    v("min_cluster_voxels", min_cluster_voxels, "frontier clusters with fewer voxels are dropped");
+    v("reposition_distance_m", reposition_distance_m,
+      "a submap's candidates move with it once it moved farther than this");
+    v("reposition_yaw_deg", reposition_yaw_deg,
+      "a submap's candidates move with it once it turned by more than this");
+  }
+  void Validate(ConfigErrors& e) const;
+};
+
+// Groups voxels (IndexLess order, distinct) by 26-connected region growing, seeded in that
+// order, each group in the order growing met its voxels; groups below min_voxels are dropped and
+// counted in `small`. O(voxels). Shared by Ours and the comparisons.
+std::vector<std::vector<voxel::VoxelIndex>> RegionGrow(const std::vector<voxel::VoxelIndex>& voxels,
+                                                       int32_t min_voxels, uint64_t& small);
+// A group's voxel centres and their centroid (owners left empty).
+FrontierCluster ToCluster(const std::vector<voxel::VoxelIndex>& group, const voxel::Grid& grid);
+
+class FrontierTracker {
+ public:
+  // The config must be valid (ValidateConfig); an invalid one aborts with its errors.
+  explicit FrontierTracker(const FrontierTrackerConfig& config);
+
+  // Adds a submap at its newest known pose (SetPoses) or, if none came yet, its odometry pose.
+  // Fails for an id already added or a submap of another voxel grid.
+  Status AddSubmap(SubmapFrontiers submap);
+  // The newest submap poses (T_O_M); ids not added yet are kept for when they arrive. Applied
+  // by the next Update.
+  void SetPoses(const std::map<uint32_t, Pose4Dof>& poses);
+
+  // Re-places moved submaps, re-checks candidates where submaps changed, then clusters the
+  // candidates observed by nothing (`also_observed` may be null).
+  FrontierSet Update(const ObservedView* also_observed);
+
+  const std::map<uint32_t, SubmapFrontiers>& submaps() const { return submaps_; }
+  // The poses the submaps are placed at (each within the reposition thresholds of the newest).
+  std::map<uint32_t, Pose4Dof> placed_poses() const;
+  const voxel::SpatialIndex& spatial_index() const { return index_; }
+  // Does a submap other than `except` (sorted ids) observe the voxel?
+  bool ObservedBySubmaps(const voxel::VoxelIndex& v_O, const std::vector<uint32_t>& except) const;
+
+ private:
+  struct Entry {
+    std::vector<uint32_t> owners;  // sorted
+    bool observed_by_submaps = false;
+  };
+  struct Placement {
+    Pose4Dof T_O_M;
+    Transform T_M_O;                          // its inverse, for voxel lookups
+    std::vector<voxel::VoxelIndex> voxels_O;  // its candidates at that pose, IndexLess, distinct
+    Eigen::AlignedBox3d bounds_O;             // of its observed voxels at that pose
+  };
+
+  void Place(uint32_t id, const Pose4Dof& T_O_M);
+  void Unplace(uint32_t id);
+  void Recheck(const voxel::VoxelIndex& v, Entry& entry);
+
+  FrontierTrackerConfig config_;
+  voxel::Grid grid_;
+  voxel::SpatialIndex index_;
+  std::map<uint32_t, SubmapFrontiers> submaps_;
+  std::map<uint32_t, Placement> placed_;
+  std::map<uint32_t, Pose4Dof> newest_poses_;
+  std::unordered_map<voxel::VoxelIndex, Entry, voxel::IndexHash> entries_;
+  // Entry voxels by spatial-index cell, to find the candidates inside a box.
+  std::unordered_map<voxel::CellIndex, std::vector<voxel::VoxelIndex>, voxel::IndexHash> buckets_;
+  // Entries no submap observes (IndexLess, so clustering is seeded in a fixed order).
+  std::set<voxel::VoxelIndex, decltype(&voxel::IndexLess)> unobserved_{&voxel::IndexLess};
+  // Since the last Update: entries whose owners changed, and bounds where observations changed.
+  std::set<voxel::VoxelIndex, decltype(&voxel::IndexLess)> dirty_{&voxel::IndexLess};
+  std::vector<Eigen::AlignedBox3d> dirty_boxes_;
+};
+
+}  // namespace glocal::frontiers

@@ -1,0 +1,86 @@
+#include "glocal/frontiers/submap_frontiers.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "glocal/common/result.h"
+
+namespace glocal::frontiers {
+
+void CandidateConfig::Validate(ConfigErrors& e) const {
+  e.Check(std::isfinite(free_distance_m), "free_distance_m", free_distance_m, "must be finite");
+}
+
+ObservedMask::ObservedMask(const voxel::TsdfLayer& layer) : grid_(layer.config()) {
+  const int32_t voxels = grid_.voxels_per_block();
+  const double vs = grid_.voxel_size();
+  for (const voxel::BlockIndex& b : layer.SortedBlocks()) {
+    const voxel::TsdfBlock& block = *layer.Find(b);
+    std::vector<uint64_t> words((voxels + 63) / 64, 0);
+    bool any = false;
+    for (int32_t i = 0; i < voxels; ++i) {
+      if (!block.at(i).observed()) continue;
+      words[i >> 6] |= uint64_t{1} << (i & 63);
+      any = true;
+      const Eigen::Vector3d corner = grid_.GlobalOf(b, grid_.Unlinear(i)).cast<double>() * vs;
+      bounds_.extend(corner);
+      bounds_.extend(corner + Eigen::Vector3d::Constant(vs));
+    }
+    if (!any) continue;
+    blocks_.push_back(b);
+    bits_.emplace(b, std::move(words));
+  }
+}
+
+bool ObservedMask::Observed(const voxel::VoxelIndex& v) const {
+  const auto it = bits_.find(grid_.BlockOf(v));
+  if (it == bits_.end()) return false;
+  const int32_t i = grid_.Linear(grid_.LocalOf(v));
+  return (it->second[i >> 6] >> (i & 63)) & 1u;
+}
+
+size_t ObservedMask::MemoryBytes() const {
+  size_t words = 0;
+  for (const auto& [b, w] : bits_) words += w.size();
+  return words * sizeof(uint64_t) + blocks_.size() * sizeof(voxel::BlockIndex);
+}
+
+std::vector<voxel::VoxelIndex> ComputeCandidates(const voxel::TsdfLayer& layer,
+                                                 const CandidateConfig& config) {
+  const voxel::Grid& grid = layer.grid();
+  const int32_t voxels = grid.voxels_per_block();
+  const float free_distance = static_cast<float>(config.free_distance_m);
+  std::vector<voxel::VoxelIndex> out;
+  for (const voxel::BlockIndex& b : layer.SortedBlocks()) {
+    const voxel::TsdfBlock& block = *layer.Find(b);
+    for (int32_t i = 0; i < voxels; ++i) {
+      const voxel::TsdfVoxel& v = block.at(i);
+      if (!v.observed() || v.distance_m() <= free_distance) continue;
+      const voxel::VoxelIndex centre = grid.GlobalOf(b, grid.Unlinear(i));
+      for (int32_t dz = -1; dz <= 1; ++dz) {
+        for (int32_t dy = -1; dy <= 1; ++dy) {
+          for (int32_t dx = -1; dx <= 1; ++dx) {
+            if (dx == 0 && dy == 0 && dz == 0) continue;
+            const voxel::VoxelIndex n = centre + voxel::VoxelIndex(dx, dy, dz);
+            const voxel::TsdfVoxel* neighbour = layer.FindVoxel(n);
+            if (neighbour == nullptr || !neighbour->observed()) out.push_back(n);
+          }
+        }
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), voxel::IndexLess);
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+SubmapFrontiers ComputeSubmapFrontiers(const voxel::Submap& submap, const CandidateConfig& config) {
+  const ConfigErrors errors = ValidateConfig(config, "candidates");
+  if (!errors.ok()) Die("invalid CandidateConfig:\n" + errors.ToString());
+  return SubmapFrontiers{.id = submap.id,
+                         .T_O_M_odometry = submap.T_O_M,
+                         .observed = ObservedMask(submap.tsdf),
+                         .candidates_M = ComputeCandidates(submap.tsdf, config)};
+}
+
+}  // namespace glocal::frontiers
