@@ -35,3 +35,4 @@ target_link_libraries(bench_mapping PRIVATE
   benchmark::benchmark glocal_voxel glocal_sensing octomap)
 glocal_target_options(bench_mapping)
 add_subdirectory(submaps)
+add_subdirectory(frontiers)

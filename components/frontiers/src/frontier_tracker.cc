@@ -12,15 +12,6 @@ namespace glocal::frontiers {
 
 namespace {
 
-Eigen::AlignedBox3d BoxInO(const Eigen::AlignedBox3d& box_M, const Transform& T_O_M) {
-  Eigen::AlignedBox3d out;
-  if (box_M.isEmpty()) return out;
-  for (int c = 0; c < 8; ++c) {
-    out.extend(T_O_M * box_M.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
-  }
-  return out;
-}
-
 void InsertSorted(std::vector<uint32_t>& ids, uint32_t id) {
   const auto it = std::lower_bound(ids.begin(), ids.end(), id);
   if (it == ids.end() || *it != id) ids.insert(it, id);
@@ -110,6 +101,29 @@ std::map<uint32_t, Pose4Dof> FrontierTracker::placed_poses() const {
   return out;
 }
 
+bool FrontierTracker::ObservedBy(uint32_t id, const Placement& p,
+                                 const Eigen::Vector3d& c_O) const {
+  return submaps_.at(id).observed.Observed(grid_.VoxelOf(p.T_M_O * c_O));
+}
+
+void FrontierTracker::CountObservations(uint32_t id, const Placement& p, int32_t delta) {
+  // The index's cells of the submap cover its observed blocks: nothing outside can be observed.
+  for (const voxel::CellIndex& cell : index_.CellsOf(id)) {
+    const auto bucket = buckets_.find(cell);
+    if (bucket == buckets_.end()) continue;
+    for (const voxel::VoxelIndex& v : bucket->second) {
+      ++rechecked_;
+      if (!ObservedBy(id, p, grid_.Center(v))) continue;
+      Entry& entry = entries_.at(v);
+      const bool was_unobserved = entry.observers == 0;
+      entry.observers += delta;
+      if (entry.observers < 0) Die("frontiers: negative observer count");
+      if (was_unobserved) unobserved_.erase(v);
+      if (entry.observers == 0) unobserved_.insert(v);
+    }
+  }
+}
+
 void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   const SubmapFrontiers& s = submaps_.at(id);
   Placement p;
@@ -118,8 +132,7 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   p.T_M_O = T.inverse();
   p.voxels_O.reserve(s.candidates_M.size());
   // Each O voxel belongs to the M voxel its centre falls in (as every other lookup here), so a
-  // rotated submap's candidates leave no holes: the O voxels whose centres fall in a candidate
-  // lie around where the candidate's centre lands.
+  // rotated submap's candidates leave no holes, and a candidate's owners never observe it.
   for (const voxel::VoxelIndex& c : s.candidates_M) {
     const voxel::VoxelIndex landing = grid_.VoxelOf(T * grid_.Center(c));
     for (int32_t dz = -1; dz <= 1; ++dz) {
@@ -133,62 +146,46 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   }
   std::sort(p.voxels_O.begin(), p.voxels_O.end(), voxel::IndexLess);
   p.voxels_O.erase(std::unique(p.voxels_O.begin(), p.voxels_O.end()), p.voxels_O.end());
-  p.bounds_O = BoxInO(s.observed.bounds(), T);
-  for (const voxel::VoxelIndex& v : p.voxels_O) {
-    auto [it, inserted] = entries_.try_emplace(v);
-    if (inserted) buckets_[index_.CellOf(grid_.Center(v))].push_back(v);
-    InsertSorted(it->second.owners, id);
-    dirty_.insert(v);
-  }
+  // The candidates already there that this submap observes, then its own (which it does not).
   index_.Insert(id, T_O_M, grid_, s.observed.blocks());
-  dirty_boxes_.push_back(p.bounds_O);
+  CountObservations(id, p, +1);
+  for (const voxel::VoxelIndex& v : p.voxels_O) {
+    const Eigen::Vector3d c_O = grid_.Center(v);
+    auto [it, inserted] = entries_.try_emplace(v);
+    InsertSorted(it->second.owners, id);
+    if (!inserted) continue;
+    buckets_[index_.CellOf(c_O)].push_back(v);
+    for (uint32_t other : index_.SubmapsAt(c_O)) {
+      const auto placed = placed_.find(other);
+      if (placed != placed_.end() && ObservedBy(other, placed->second, c_O)) ++it->second.observers;
+    }
+    ++rechecked_;
+    if (it->second.observers == 0) unobserved_.insert(v);
+  }
   placed_.insert_or_assign(id, std::move(p));
 }
 
 void FrontierTracker::Unplace(uint32_t id) {
-  const Placement& p = placed_.at(id);
+  const Placement p = std::move(placed_.at(id));
+  placed_.erase(id);
+  CountObservations(id, p, -1);
+  index_.Remove(id);
   for (const voxel::VoxelIndex& v : p.voxels_O) {
     const auto it = entries_.find(v);
     if (it == entries_.end())
       Die("frontiers: a candidate of submap " + std::to_string(id) + " lost");
     std::vector<uint32_t>& owners = it->second.owners;
     owners.erase(std::remove(owners.begin(), owners.end(), id), owners.end());
-    if (!owners.empty()) {
-      dirty_.insert(v);
-      continue;
-    }
+    if (!owners.empty()) continue;
     entries_.erase(it);
     const voxel::CellIndex cell = index_.CellOf(grid_.Center(v));
     std::vector<voxel::VoxelIndex>& bucket = buckets_.at(cell);
     const auto slot = std::find(bucket.begin(), bucket.end(), v);
     if (slot == bucket.end()) Die("frontiers: a candidate is missing from its cell");
-    bucket.erase(slot);
+    *slot = bucket.back();  // order within a cell does not matter: counts commute
+    bucket.pop_back();
     if (bucket.empty()) buckets_.erase(cell);
     unobserved_.erase(v);
-    dirty_.erase(v);
-  }
-  index_.Remove(id);
-  dirty_boxes_.push_back(p.bounds_O);
-}
-
-bool FrontierTracker::ObservedBySubmaps(const voxel::VoxelIndex& v_O,
-                                        const std::vector<uint32_t>& except) const {
-  const Eigen::Vector3d c_O = grid_.Center(v_O);
-  for (uint32_t id : index_.SubmapsAt(c_O)) {
-    if (std::binary_search(except.begin(), except.end(), id)) continue;
-    const Placement& p = placed_.at(id);
-    if (submaps_.at(id).observed.Observed(grid_.VoxelOf(p.T_M_O * c_O))) return true;
-  }
-  return false;
-}
-
-void FrontierTracker::Recheck(const voxel::VoxelIndex& v, Entry& entry) {
-  // A candidate's owners saw it as unknown; any other submap that observed it retires it.
-  entry.observed_by_submaps = ObservedBySubmaps(v, entry.owners);
-  if (entry.observed_by_submaps) {
-    unobserved_.erase(v);
-  } else {
-    unobserved_.insert(v);
   }
 }
 
@@ -210,27 +207,8 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed) {
     Place(id, pose);
   }
   out.replaced = moved.size();
-
-  // Where submaps' observed space appeared or went, every candidate is looked at again.
-  for (const Eigen::AlignedBox3d& box : dirty_boxes_) {
-    if (box.isEmpty()) continue;
-    const voxel::CellIndex lo = index_.CellOf(box.min()), hi = index_.CellOf(box.max());
-    for (int32_t z = lo.z(); z <= hi.z(); ++z) {
-      for (int32_t y = lo.y(); y <= hi.y(); ++y) {
-        for (int32_t x = lo.x(); x <= hi.x(); ++x) {
-          const auto bucket = buckets_.find(voxel::CellIndex(x, y, z));
-          if (bucket == buckets_.end()) continue;
-          for (const voxel::VoxelIndex& v : bucket->second) {
-            if (box.contains(grid_.Center(v))) dirty_.insert(v);
-          }
-        }
-      }
-    }
-  }
-  dirty_boxes_.clear();
-  for (const voxel::VoxelIndex& v : dirty_) Recheck(v, entries_.at(v));
-  out.rechecked = dirty_.size();
-  dirty_.clear();
+  out.rechecked = rechecked_;
+  rechecked_ = 0;
 
   std::vector<voxel::VoxelIndex> active;
   active.reserve(unobserved_.size());
@@ -238,6 +216,7 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed) {
     if (also_observed != nullptr && also_observed->Observed(grid_.Center(v))) continue;
     active.push_back(v);
   }
+  std::sort(active.begin(), active.end(), voxel::IndexLess);  // a fixed seed order
   out.candidates = entries_.size();
   out.active = active.size();
   for (const std::vector<voxel::VoxelIndex>& group :

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "glocal/common/random.h"
 #include "glocal/frontiers/frontier_baselines.h"
 #include "glocal/frontiers/frontier_tracker.h"
 #include "glocal/frontiers/submap_frontiers.h"
@@ -261,6 +262,52 @@ TEST(FrontierTracker, SameSubmapsInAnyOrderGiveTheSameSet) {
     EXPECT_EQ(a.clusters[i].points_O, b.clusters[i].points_O);
     EXPECT_EQ(a.clusters[i].owners, b.clusters[i].owners);
   }
+}
+
+// Placing, moving and re-placing submaps keeps every candidate's observer count exact: after
+// each round of random moves the set equals that of a tracker built from scratch at the poses.
+TEST(FrontierTracker, IncrementalUpdatesEqualAFreshTracker) {
+  Rng rng(5, "frontiers/test/incremental");
+  std::vector<voxel::Submap> submaps;
+  for (uint32_t i = 0; i < 8; ++i) {
+    const int32_t seed = static_cast<int32_t>(i);
+    submaps.push_back(MakeSubmap(i, At(1.6 * i, 0.4 * (i % 3), 0), {-6, -5, 0}, {6, 5, 4},
+                                 [seed](const VoxelIndex& v) {
+                                   if ((v.x() * 7 + v.y() * 3 + seed) % 11 == 0) {
+                                     return Cell::kUnknown;
+                                   }
+                                   return v.z() == 0 ? Cell::kOccupied : Cell::kFree;
+                                 }));
+  }
+  FrontierTracker tracker(SmallClusters());
+  for (const voxel::Submap& s : submaps) {
+    ASSERT_TRUE(tracker.AddSubmap(ComputeSubmapFrontiers(s, CandidateConfig{})).ok());
+  }
+  tracker.Update(nullptr);
+  uint64_t replaced = 0;
+  for (int round = 0; round < 6; ++round) {
+    std::map<uint32_t, Pose4Dof> poses;
+    for (const voxel::Submap& s : submaps) {
+      if (!rng.Bernoulli(0.5)) continue;
+      poses.emplace(s.id, s.T_O_M * Pose4Dof(Vector3(rng.Normal(0, 0.5), rng.Normal(0, 0.5), 0),
+                                             rng.Normal(0, 0.1)));
+    }
+    tracker.SetPoses(poses);
+    const FrontierSet set = tracker.Update(nullptr);
+    FrontierTracker fresh(SmallClusters());
+    fresh.SetPoses(tracker.placed_poses());
+    for (const voxel::Submap& s : submaps) {
+      ASSERT_TRUE(fresh.AddSubmap(ComputeSubmapFrontiers(s, CandidateConfig{})).ok());
+    }
+    const FrontierSet expected = fresh.Update(nullptr);
+    EXPECT_EQ(set.candidates, expected.candidates) << "round " << round;
+    EXPECT_EQ(set.active, expected.active) << "round " << round;
+    EXPECT_EQ(Voxels(set), Voxels(expected)) << "round " << round;
+    EXPECT_EQ(set.clusters.size(), expected.clusters.size()) << "round " << round;
+    EXPECT_GT(expected.active, 0u);
+    replaced += set.replaced;
+  }
+  EXPECT_GT(replaced, 10u);
 }
 
 TEST(FrontierTracker, RefusesASubmapTwiceAndAnotherGrid) {

@@ -8,15 +8,17 @@
 // a minimum size are dropped. An empty set after a complete check means "explored".
 //
 // Incremental: a submap is placed when it arrives and re-placed only when its pose moved by more
-// than a threshold; whether a candidate is observed by the submaps is cached and re-checked only
-// inside the bounds of submaps added, moved or removed there. An update then costs O(candidates
-// in those bounds x the submaps overlapping them) plus O(active candidates) for the window check
-// and the clustering, independent of how many submaps the mission has.
+// than a threshold. Every candidate keeps the number of placed submaps that observe it; placing
+// or removing a submap changes only the counts in its spatial-index cells, by one lookup in it
+// each (a candidate's owners never observe it: it is unknown to them by construction), and a new
+// candidate is counted once over the submaps the spatial index lists there. Placing a submap
+// thus costs O(its candidates + the candidates inside its bounds), independent of the mission's
+// length; an update then costs O(active candidates) for the window check and the clustering.
 
 #include <cstdint>
 #include <map>
-#include <set>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <Eigen/Core>
@@ -107,24 +109,24 @@ class FrontierTracker {
   // The poses the submaps are placed at (each within the reposition thresholds of the newest).
   std::map<uint32_t, Pose4Dof> placed_poses() const;
   const voxel::SpatialIndex& spatial_index() const { return index_; }
-  // Does a submap other than `except` (sorted ids) observe the voxel?
-  bool ObservedBySubmaps(const voxel::VoxelIndex& v_O, const std::vector<uint32_t>& except) const;
 
  private:
   struct Entry {
     std::vector<uint32_t> owners;  // sorted
-    bool observed_by_submaps = false;
+    int32_t observers = 0;         // placed submaps observing it
   };
   struct Placement {
     Pose4Dof T_O_M;
     Transform T_M_O;                          // its inverse, for voxel lookups
     std::vector<voxel::VoxelIndex> voxels_O;  // its candidates at that pose, IndexLess, distinct
-    Eigen::AlignedBox3d bounds_O;             // of its observed voxels at that pose
   };
 
   void Place(uint32_t id, const Pose4Dof& T_O_M);
   void Unplace(uint32_t id);
-  void Recheck(const voxel::VoxelIndex& v, Entry& entry);
+  // Adds `delta` to the count of every candidate in the submap's index cells that it observes
+  // (the submap must be in the index).
+  void CountObservations(uint32_t id, const Placement& p, int32_t delta);
+  bool ObservedBy(uint32_t id, const Placement& p, const Eigen::Vector3d& c_O) const;
 
   FrontierTrackerConfig config_;
   voxel::Grid grid_;
@@ -132,14 +134,13 @@ class FrontierTracker {
   std::map<uint32_t, SubmapFrontiers> submaps_;
   std::map<uint32_t, Placement> placed_;
   std::map<uint32_t, Pose4Dof> newest_poses_;
+  // The candidates (the spatial hash), and their voxels by spatial-index cell: a placement
+  // visits the cells of its submap.
   std::unordered_map<voxel::VoxelIndex, Entry, voxel::IndexHash> entries_;
-  // Entry voxels by spatial-index cell, to find the candidates inside a box.
   std::unordered_map<voxel::CellIndex, std::vector<voxel::VoxelIndex>, voxel::IndexHash> buckets_;
-  // Entries no submap observes (IndexLess, so clustering is seeded in a fixed order).
-  std::set<voxel::VoxelIndex, decltype(&voxel::IndexLess)> unobserved_{&voxel::IndexLess};
-  // Since the last Update: entries whose owners changed, and bounds where observations changed.
-  std::set<voxel::VoxelIndex, decltype(&voxel::IndexLess)> dirty_{&voxel::IndexLess};
-  std::vector<Eigen::AlignedBox3d> dirty_boxes_;
+  // Entries no submap observes.
+  std::unordered_set<voxel::VoxelIndex, voxel::IndexHash> unobserved_;
+  uint64_t rechecked_ = 0;
 };
 
 }  // namespace glocal::frontiers

@@ -11,7 +11,7 @@
 // submap's voxels, O(voxels).
 
 #include <cstdint>
-#include <map>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -51,8 +51,7 @@ class ObservedMask {
  private:
   voxel::Grid grid_;
   std::vector<voxel::BlockIndex> blocks_;
-  std::map<voxel::BlockIndex, std::vector<uint64_t>, decltype(&voxel::IndexLess)> bits_{
-      &voxel::IndexLess};
+  std::unordered_map<voxel::BlockIndex, std::vector<uint64_t>, voxel::IndexHash> bits_;
   Eigen::AlignedBox3d bounds_;
 };
 
