@@ -3,8 +3,8 @@ add_subdirectory(framework)
 # One process per component: each main() is the shared skeleton. The executable is
 # glocal_<component>; its target is process_<component> (the component's libraries own the
 # glocal_<component> target names). `glocal_processes` builds them all.
-set(GLOCAL_COMPONENTS relay_source relay_stage relay_sink sensing sliding_window submaps evaluation
-  planning)
+set(GLOCAL_COMPONENTS relay_source relay_stage relay_sink sensing sliding_window submaps frontiers
+  evaluation planning)
 add_custom_target(glocal_processes)
 foreach(component ${GLOCAL_COMPONENTS})
   add_executable(process_${component} components/${component}_main.cc)

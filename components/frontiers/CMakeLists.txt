@@ -5,3 +5,5 @@ add_library(glocal_frontiers ${glocal_frontiers_sources})
 target_include_directories(glocal_frontiers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(glocal_frontiers PUBLIC glocal_voxel glocal_common Eigen3::Eigen)
 glocal_target_options(glocal_frontiers)
+
+add_subdirectory(node)

@@ -1,5 +1,6 @@
 #include "glocal/app/component.h"
 #include "glocal/evaluation/node/evaluation_node.h"
+#include "glocal/frontiers/node/frontiers_node.h"
 #include "glocal/planning/node/planning_node.h"
 #include "glocal/relay/node/relay_nodes.h"
 #include "glocal/sensing/node/sensing_node.h"
@@ -14,6 +15,7 @@ const std::vector<ComponentSpec>& Components() {
       DefineComponent<sliding_window::SlidingWindowConfig>("sliding_window",
                                                            &sliding_window::MakeSlidingWindowNode),
       DefineComponent<submaps::SubmapsConfig>("submaps", &submaps::MakeSubmapsNode),
+      DefineComponent<frontiers::FrontiersConfig>("frontiers", &frontiers::MakeFrontiersNode),
       DefineComponent<planning::PlanningConfig>("planning", &planning::MakePlanningNode),
       DefineComponent<evaluation::EvaluationConfig>("evaluation", &evaluation::MakeEvaluationNode),
       DefineComponent<relay::SourceConfig>("relay_source", &relay::MakeSourceNode),

@@ -8,7 +8,6 @@
 #include <spdlog/spdlog.h>
 
 #include "glocal/common/fnv.h"
-#include "glocal/submaps/node/submap_assembler.h"
 #include "glocal/submaps/persistence.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
@@ -17,6 +16,7 @@
 #include "glocal/voxel/export.h"
 #include "glocal/voxel/wire/batch_stream.h"
 #include "glocal/voxel/wire/map_mirror.h"
+#include "glocal/voxel/wire/submap_assembler.h"
 #include "glocal_msgs/mappingPubSubTypes.h"
 #include "glocal_msgs/sensingPubSubTypes.h"
 #include "glocal_msgs/submapsPubSubTypes.h"
@@ -24,8 +24,7 @@
 namespace glocal::submaps {
 
 void SubmapsConfig::Validate(ConfigErrors& e) const {
-  e.Check(max_batches_per_step >= 1, "max_batches_per_step", max_batches_per_step,
-          "must be >= 1");
+  e.Check(max_batches_per_step >= 1, "max_batches_per_step", max_batches_per_step, "must be >= 1");
   e.Check(std::isfinite(solve_latency_s) && solve_latency_s >= 0.0, "solve_latency_s",
           solve_latency_s, "must be finite and >= 0");
 }
@@ -122,8 +121,8 @@ class SubmapsNode final : public transport::Node {
       in.stamp_a = transport::FromWire(c->stamp_a());
       in.stamp_b = transport::FromWire(c->stamp_b());
       in.T_Ba_Bb = transport::FromWire(c->T_A_B());
-      in.information = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(
-          c->information().data());
+      in.information =
+          Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(c->information().data());
       in.T_B_S = transport::FromWire(c->T_B_S());
       in.received = tick.time;
       if (std::optional<LoopClosureReport> r = map_->AddLoopClosure(in)) Note(*r);
@@ -179,7 +178,8 @@ class SubmapsNode final : public transport::Node {
     std::vector<voxel::BlockIndex> everywhere;
     for (const auto& [id, s] : map_->submaps()) {
       for (const auto& [b, bits] : s.observed) {
-        const Eigen::Vector3d c = map_->poses().at(id) * s.grid().Center(s.grid().GlobalOf(b, {8, 8, 8}));
+        const Eigen::Vector3d c =
+            map_->poses().at(id) * s.grid().Center(s.grid().GlobalOf(b, {8, 8, 8}));
         everywhere.push_back(s.grid().BlockOf(s.grid().VoxelOf(c)));
       }
     }
@@ -227,9 +227,10 @@ class SubmapsNode final : public transport::Node {
     frozen_pairs_ = result.edges.frozen_pairs;
     last_termination_ = std::string(ToString(result.termination));
     if (result.termination == Termination::kTimeCap) {
-      spdlog::warn("submaps: a pose-graph solve hit the {} s time cap (the map now depends on the "
-                   "machine's speed)",
-                   config_.map.pose_graph.solver.max_time_s);
+      spdlog::warn(
+          "submaps: a pose-graph solve hit the {} s time cap (the map now depends on the "
+          "machine's speed)",
+          config_.map.pose_graph.solver.max_time_s);
     }
     if (store_) return store_->WritePoseGraph(map_->State());
     return Status::Ok();
@@ -277,7 +278,7 @@ class SubmapsNode final : public transport::Node {
   Endpoints e_;
   std::unique_ptr<GlobalMap> map_;
   std::optional<SubmapStore> store_;
-  SubmapAssembler assembler_;
+  voxel::wire::SubmapAssembler assembler_;
   voxel::wire::MapMirror window_;
   BatchStream<TsdfType, voxel::TsdfLayer> local_area_;
   uint64_t local_area_version_ = 0;
@@ -337,8 +338,8 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& co
   // through the SHM transport (glocal_stream_copy) instead of reading the pool in place.
   transport::EndpointOptions block_options;
   block_options.profile = "glocal_stream_copy";
-  auto blocks = transport::LoanSubscriber<TsdfType>::Create(context.participant,
-                                                            topics::kSubmapBlocks, block_options, 8);
+  auto blocks = transport::LoanSubscriber<TsdfType>::Create(
+      context.participant, topics::kSubmapBlocks, block_options, 8);
   if (!blocks.ok()) return Error{blocks.reason()};
   e.blocks = std::move(blocks).value();
   auto window = transport::LoanSubscriber<TsdfType>::Create(context.participant,
@@ -347,15 +348,15 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& co
   e.window = std::move(window).value();
   transport::SubscriberOptions<ClosureType> closure_options;
   closure_options.queue_capacity = 16;
-  auto closures = transport::Subscriber<ClosureType>::Create(
-      context.participant, topics::kLoopClosure, closure_options);
+  auto closures = transport::Subscriber<ClosureType>::Create(context.participant,
+                                                             topics::kLoopClosure, closure_options);
   if (!closures.ok()) return Error{closures.reason()};
   e.closures = std::move(closures).value();
   transport::EndpointOptions pose_options;
   pose_options.profile = "glocal_state";
   pose_options.depth = 1;
-  auto poses =
-      transport::Publisher<PosesType>::Create(context.participant, topics::kSubmapPoses, pose_options);
+  auto poses = transport::Publisher<PosesType>::Create(context.participant, topics::kSubmapPoses,
+                                                       pose_options);
   if (!poses.ok()) return Error{poses.reason()};
   e.poses = std::move(poses).value();
   auto local_area = transport::Publisher<TsdfType>::Create(

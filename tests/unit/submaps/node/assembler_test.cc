@@ -2,7 +2,7 @@
 // submaps node receives them: complete ones come out once, in id order, with their voxels;
 // gaps, duplicates and bad input are dropped and counted.
 
-#include "glocal/submaps/node/submap_assembler.h"
+#include "glocal/voxel/wire/submap_assembler.h"
 
 #include <memory>
 
@@ -55,13 +55,8 @@ std::vector<std::unique_ptr<TsdfBatch>> Batches(const voxel::Submap& s, uint64_t
 // What a wire round trip of the submap's TSDF gives.
 voxel::TsdfLayer OverTheWire(const voxel::TsdfLayer& layer) {
   voxel::wire::TsdfWireLayer wire(layer.config());
-  const voxel::Submap holder{.id = 0,
-                             .start = {},
-                             .end = {},
-                             .T_O_M = {},
-                             .scan_stamps = {},
-                             .T_O_S = {},
-                             .tsdf = layer};
+  const voxel::Submap holder{
+      .id = 0, .start = {}, .end = {}, .T_O_M = {}, .scan_stamps = {}, .T_O_S = {}, .tsdf = layer};
   for (const auto& b : Batches(holder, 0, 128)) {
     voxel::wire::ApplyBatch(*b, wire);
   }
@@ -79,7 +74,7 @@ TEST(SubmapAssembler, HeaderAndBlocksInAnyOrderGiveTheSubmapOnce) {
   const auto& maze = test::MazeSubmaps();
   const voxel::Submap& s0 = maze[0].submap;
   const voxel::Submap& s1 = maze[1].submap;
-  SubmapAssembler a(s0.tsdf.config());
+  voxel::wire::SubmapAssembler a(s0.tsdf.config());
   // Submap 1's blocks before its header; submap 0's header before its blocks.
   ASSERT_TRUE(a.AddHeader(*Header(s0)).ok());
   for (const auto& b : Batches(s1, 7)) ASSERT_TRUE(a.AddBatch(*b).ok());
@@ -129,7 +124,7 @@ TEST(SubmapAssembler, WireRoundTripKeepsDistancesAndWeights) {
 
 TEST(SubmapAssembler, AGapDropsTheUpdateUntilARepeatCompletesIt) {
   const voxel::Submap& s = test::MazeSubmaps()[0].submap;
-  SubmapAssembler a(s.tsdf.config());
+  voxel::wire::SubmapAssembler a(s.tsdf.config());
   ASSERT_TRUE(a.AddHeader(*Header(s)).ok());
   auto batches = Batches(s, 1, 4);
   ASSERT_GE(batches.size(), 3u);
@@ -143,7 +138,7 @@ TEST(SubmapAssembler, AGapDropsTheUpdateUntilARepeatCompletesIt) {
 
 TEST(SubmapAssembler, BadInputIsRejectedWithAReason) {
   const voxel::Submap& s = test::MazeSubmaps()[0].submap;
-  SubmapAssembler a(s.tsdf.config());
+  voxel::wire::SubmapAssembler a(s.tsdf.config());
   auto h = Header(s);
   h->num_scans(0);
   Status st = a.AddHeader(*h);
@@ -162,7 +157,7 @@ TEST(SubmapAssembler, BadInputIsRejectedWithAReason) {
 
 TEST(SubmapAssembler, SubmapsAlreadyPersistedAreDuplicates) {
   const voxel::Submap& s = test::MazeSubmaps()[1].submap;
-  SubmapAssembler a(s.tsdf.config());
+  voxel::wire::SubmapAssembler a(s.tsdf.config());
   a.SetCompletedThrough(s.id);
   ASSERT_TRUE(a.AddHeader(*Header(s)).ok());
   for (const auto& b : Batches(s, 1)) ASSERT_TRUE(a.AddBatch(*b).ok());

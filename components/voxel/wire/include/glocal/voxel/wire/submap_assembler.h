@@ -3,7 +3,7 @@
 // Finished submaps from the sliding window's two streams: the Submap message (id, time span,
 // poses) and its blocks, one complete TsdfBlockBatch update with map_id == submap id. A submap
 // is complete when both have arrived and every batch of the update came in order; it is then
-// handed out with its voxels back as integer sums (voxel::wire::ToTsdfLayer).
+// handed out with its voxels back as integer sums (ToTsdfLayer).
 
 #include <cstdint>
 #include <map>
@@ -18,7 +18,7 @@
 #include "glocal/voxel/wire/block_wire.h"
 #include "glocal_msgs/mapping.h"
 
-namespace glocal::submaps {
+namespace glocal::voxel::wire {
 
 struct AssemblerStats {
   uint64_t headers = 0;
@@ -36,7 +36,7 @@ class SubmapAssembler {
 
   // Invalid input is dropped, counted, and its reason returned.
   Status AddHeader(const glocal_msgs::mapping::Submap& m);
-  Status AddBatch(const voxel::wire::TsdfBatch& batch);
+  Status AddBatch(const TsdfBatch& batch);
   // Ids at or below this one are treated as duplicates (a restarted process resumes after the
   // submaps it has persisted).
   void SetCompletedThrough(uint32_t id);
@@ -52,7 +52,7 @@ class SubmapAssembler {
     explicit Pending(const voxel::LayerConfig& layer) : blocks(layer) {}
     std::optional<voxel::Submap> header;  // everything but the TSDF
     uint32_t expected_blocks = 0;
-    voxel::wire::TsdfWireLayer blocks;
+    TsdfWireLayer blocks;
     uint64_t update_seq = 0;
     uint32_t next_index = 0;
     bool blocks_complete = false;
@@ -69,4 +69,4 @@ class SubmapAssembler {
   AssemblerStats stats_;
 };
 
-}  // namespace glocal::submaps
+}  // namespace glocal::voxel::wire

@@ -1,11 +1,11 @@
-#include "glocal/submaps/node/submap_assembler.h"
+#include "glocal/voxel/wire/submap_assembler.h"
 
 #include <cmath>
 #include <string>
 
 #include "glocal/transport/convert.h"
 
-namespace glocal::submaps {
+namespace glocal::voxel::wire {
 
 namespace mapping = glocal_msgs::mapping;
 
@@ -80,11 +80,10 @@ Status SubmapAssembler::AddHeader(const mapping::Submap& m) {
   return Status::Ok();
 }
 
-Status SubmapAssembler::AddBatch(const voxel::wire::TsdfBatch& batch) {
+Status SubmapAssembler::AddBatch(const TsdfBatch& batch) {
   ++stats_.batches;
   const uint32_t id = batch.map_id();
-  if (Status s = voxel::wire::ValidateBatch(batch, static_cast<float>(layer_.voxel_size_m));
-      !s.ok()) {
+  if (Status s = ValidateBatch(batch, static_cast<float>(layer_.voxel_size_m)); !s.ok()) {
     ++stats_.invalid;
     return Error{"submap " + std::to_string(id) + " blocks: " + s.reason()};
   }
@@ -106,7 +105,7 @@ Status SubmapAssembler::AddBatch(const voxel::wire::TsdfBatch& batch) {
     if (!starts) return Status::Ok();  // joined mid-update: wait for the next complete one
   }
   p.update_seq = batch.update_seq();
-  voxel::wire::ApplyBatch(batch, p.blocks);
+  ApplyBatch(batch, p.blocks);
   p.next_index = batch.batch_index() + 1;
   if (p.next_index == batch.batch_count()) {
     p.blocks_complete = true;
@@ -122,7 +121,7 @@ void SubmapAssembler::MoveIfComplete(uint32_t id) {
   if (!p.header || !p.blocks_complete) return;
   if (p.blocks.num_blocks() != p.expected_blocks) return;  // a repeated update may follow
   voxel::Submap s = std::move(*p.header);
-  s.tsdf = voxel::wire::ToTsdfLayer(p.blocks);
+  s.tsdf = ToTsdfLayer(p.blocks);
   pending_.erase(it);
   completed_.insert(id);
   complete_.push_back(std::move(s));
@@ -137,4 +136,4 @@ std::vector<voxel::Submap> SubmapAssembler::TakeComplete() {
   return out;
 }
 
-}  // namespace glocal::submaps
+}  // namespace glocal::voxel::wire
