@@ -48,11 +48,13 @@ struct FrontierCluster {
 
 struct FrontierSet {
   std::vector<FrontierCluster> clusters;  // by their first voxel in IndexLess order
-  uint64_t candidates = 0;                // distinct candidate voxels in O
-  uint64_t active = 0;                    // observed by nothing
-  uint64_t small_clusters = 0;            // dropped, below the minimum size
-  uint64_t rechecked = 0;                 // candidates whose submap observation was re-checked
-  uint64_t replaced = 0;                  // submaps re-placed because their pose moved
+  // Distinct candidate voxels in O (the comparison methods: their frontier voxels before the
+  // window check).
+  uint64_t candidates = 0;
+  uint64_t active = 0;          // observed by nothing
+  uint64_t small_clusters = 0;  // dropped, below the minimum size
+  uint64_t rechecked = 0;       // observer counts looked at by placements since the last update
+  uint64_t replaced = 0;        // submaps re-placed because their pose moved
   bool explored() const { return clusters.empty(); }
 };
 
