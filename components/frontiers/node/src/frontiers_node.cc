@@ -14,7 +14,7 @@
 #include "glocal/transport/subscriber.h"
 #include "glocal/transport/topics.h"
 #include "glocal/voxel/wire/map_mirror.h"
-#include "glocal/voxel/wire/submap_assembler.h"
+#include "glocal/voxel/wire/submap_receiver.h"
 #include "glocal_msgs/frontiersPubSubTypes.h"
 #include "glocal_msgs/mappingPubSubTypes.h"
 #include "glocal_msgs/submapsPubSubTypes.h"
@@ -31,7 +31,6 @@ void FrontiersConfig::Validate(ConfigErrors& e) const {
 namespace {
 
 namespace mapping = glocal_msgs::mapping;
-using HeaderType = mapping::SubmapPubSubType;
 using TsdfType = mapping::TsdfBlockBatchPubSubType;
 using PosesType = glocal_msgs::submaps::SubmapPosesPubSubType;
 using FrontierSetType = glocal_msgs::frontiers::FrontierSetPubSubType;
@@ -56,8 +55,7 @@ class WindowView final : public ObservedView {
 };
 
 struct Endpoints {
-  std::unique_ptr<transport::Subscriber<HeaderType>> headers;
-  std::unique_ptr<transport::LoanSubscriber<TsdfType>> blocks;
+  std::unique_ptr<voxel::wire::SubmapReceiver> submaps;
   std::unique_ptr<transport::LoanSubscriber<TsdfType>> window;
   std::unique_ptr<transport::Subscriber<PosesType>> poses;
   std::unique_ptr<transport::Publisher<FrontierSetType>> frontiers;
@@ -70,20 +68,9 @@ class FrontiersNode final : public transport::Node {
         e_(std::move(e)),
         tracker_(config.tracker),
         esdf_(config.esdf),
-        assembler_(config.tracker.layer),
         window_(config.tracker.layer, kWindowMapId) {}
 
   Status Step(const transport::Tick& tick) override {
-    for (const auto& h : e_.headers->TakeBefore(tick.time)) {
-      if (Status s = assembler_.AddHeader(*h); !s.ok()) spdlog::warn("frontiers: {}", s.reason());
-    }
-    for (const auto& b : e_.blocks->TakeBefore(tick.time)) {
-      if (!b.valid()) {
-        ++overwritten_;
-        continue;
-      }
-      if (Status s = assembler_.AddBatch(*b); !s.ok()) spdlog::warn("frontiers: {}", s.reason());
-    }
     for (const auto& b : e_.window->TakeBefore(tick.time)) {
       if (!b.valid()) {
         ++overwritten_;
@@ -97,7 +84,7 @@ class FrontiersNode final : public transport::Node {
       tracker_.SetPoses(poses);
       pose_version_ = m->version();
     }
-    for (voxel::Submap& s : assembler_.TakeComplete()) AddSubmap(s);
+    for (voxel::Submap& s : e_.submaps->Take(tick.time)) AddSubmap(s);
 
     if (tick.time < next_update_) return Status::Ok();
     next_update_ = tick.time + SimTime::FromSeconds(config_.update_period_s);
@@ -112,8 +99,9 @@ class FrontiersNode final : public transport::Node {
 
   nlohmann::json Summary() const override {
     return {{"submaps", tracker_.submaps().size()},
-            {"assembler", assembler_.stats().ToJson()},
-            {"blocks_overwritten", overwritten_},
+            {"assembler", e_.submaps->stats().ToJson()},
+            {"submap_blocks_overwritten", e_.submaps->overwritten()},
+            {"window_blocks_overwritten", overwritten_},
             {"updates", updates_},
             {"published", published_},
             {"frontiers_hash", frontiers_hash_},
@@ -188,7 +176,6 @@ class FrontiersNode final : public transport::Node {
   Endpoints e_;
   FrontierTracker tracker_;
   voxel::EsdfIntegrator esdf_;
-  voxel::wire::SubmapAssembler assembler_;
   voxel::wire::MapMirror window_;
   std::map<uint32_t, SkeletonGraph> skeletons_;  // for the path service
   FrontierSet last_;
@@ -220,20 +207,13 @@ Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig
                  std::to_string(mapping::kVoxelsPerSide) + " voxels per side"};
   }
   Endpoints e;
-  transport::SubscriberOptions<HeaderType> header_options;
-  header_options.queue_capacity = 8;
-  auto headers = transport::Subscriber<HeaderType>::Create(context.participant, topics::kSubmap,
-                                                           header_options);
-  if (!headers.ok()) return Error{headers.reason()};
-  e.headers = std::move(headers).value();
-  // Copies, not the writer's pool in place: Fast DDS 2.9's data-sharing readers can wedge (see
-  // the submaps node).
+  auto submaps =
+      voxel::wire::SubmapReceiver::Create(context.participant, config.tracker.layer, "frontiers");
+  if (!submaps.ok()) return Error{submaps.reason()};
+  e.submaps = std::move(submaps).value();
+  // The window's blocks as copies too (see SubmapReceiver).
   transport::EndpointOptions block_options;
   block_options.profile = "glocal_stream_copy";
-  auto blocks = transport::LoanSubscriber<TsdfType>::Create(
-      context.participant, topics::kSubmapBlocks, block_options, 8);
-  if (!blocks.ok()) return Error{blocks.reason()};
-  e.blocks = std::move(blocks).value();
   auto window = transport::LoanSubscriber<TsdfType>::Create(context.participant,
                                                             topics::kWindowTsdf, block_options, 8);
   if (!window.ok()) return Error{window.reason()};

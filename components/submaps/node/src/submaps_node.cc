@@ -16,7 +16,7 @@
 #include "glocal/voxel/export.h"
 #include "glocal/voxel/wire/batch_stream.h"
 #include "glocal/voxel/wire/map_mirror.h"
-#include "glocal/voxel/wire/submap_assembler.h"
+#include "glocal/voxel/wire/submap_receiver.h"
 #include "glocal_msgs/mappingPubSubTypes.h"
 #include "glocal_msgs/sensingPubSubTypes.h"
 #include "glocal_msgs/submapsPubSubTypes.h"
@@ -34,7 +34,6 @@ namespace {
 namespace mapping = glocal_msgs::mapping;
 using voxel::wire::BatchEndpoint;
 using voxel::wire::BatchStream;
-using HeaderType = mapping::SubmapPubSubType;
 using TsdfType = mapping::TsdfBlockBatchPubSubType;
 using ClosureType = glocal_msgs::sensing::LoopClosurePubSubType;
 using PosesType = glocal_msgs::submaps::SubmapPosesPubSubType;
@@ -58,8 +57,7 @@ double Ms(std::chrono::steady_clock::duration d) {
 }
 
 struct Endpoints {
-  std::unique_ptr<transport::Subscriber<HeaderType>> headers;
-  std::unique_ptr<transport::LoanSubscriber<TsdfType>> blocks;
+  std::unique_ptr<voxel::wire::SubmapReceiver> submaps;
   std::unique_ptr<transport::LoanSubscriber<TsdfType>> window;
   std::unique_ptr<transport::Subscriber<ClosureType>> closures;
   std::unique_ptr<transport::Publisher<PosesType>> poses;
@@ -75,33 +73,23 @@ class SubmapsNode final : public transport::Node {
         e_(std::move(e)),
         map_(std::move(map)),
         store_(std::move(store)),
-        assembler_(config.map.layer),
         window_(config.map.layer, kWindowMapId),
         local_area_(std::move(e_.local_area), config.max_batches_per_step) {
     if (!map_->submaps().empty()) {
-      assembler_.SetCompletedThrough(map_->submaps().rbegin()->first);
+      e_.submaps->SetCompletedThrough(map_->submaps().rbegin()->first);
       restored_submaps_ = map_->submaps().size();
     }
   }
 
   Status Step(const transport::Tick& tick) override {
-    for (const auto& h : e_.headers->TakeBefore(tick.time)) {
-      if (Status s = assembler_.AddHeader(*h); !s.ok()) spdlog::warn("submaps: {}", s.reason());
-    }
-    for (const auto& b : e_.blocks->TakeBefore(tick.time)) {
-      if (!b.valid()) {
-        ++overwritten_;
-        continue;
-      }
-      if (Status s = assembler_.AddBatch(*b); !s.ok()) spdlog::warn("submaps: {}", s.reason());
-    }
+    std::vector<voxel::Submap> arrived = e_.submaps->Take(tick.time);
     bool window_changed = false;
     for (const auto& b : e_.window->TakeBefore(tick.time)) {
       if (Status s = window_.Apply(*b); !s.ok()) spdlog::warn("submaps: window: {}", s.reason());
       window_changed = true;
     }
 
-    for (voxel::Submap& s : assembler_.TakeComplete()) {
+    for (voxel::Submap& s : arrived) {
       // Persisted before anything else: a crash from here on loses nothing.
       if (store_) {
         if (Status st = store_->WriteSubmap(s); !st.ok()) return st;
@@ -195,8 +183,8 @@ class SubmapsNode final : public transport::Node {
     return {{"map", map_->stats().ToJson()},
             {"submaps", map_->submaps().size()},
             {"restored_submaps", restored_submaps_},
-            {"assembler", assembler_.stats().ToJson()},
-            {"blocks_overwritten", overwritten_},
+            {"assembler", e_.submaps->stats().ToJson()},
+            {"blocks_overwritten", e_.submaps->overwritten()},
             {"pose_version", map_->pose_version()},
             {"poses_hash", PosesHash(map_->poses())},
             {"poses_published", poses_published_},
@@ -278,13 +266,11 @@ class SubmapsNode final : public transport::Node {
   Endpoints e_;
   std::unique_ptr<GlobalMap> map_;
   std::optional<SubmapStore> store_;
-  voxel::wire::SubmapAssembler assembler_;
   voxel::wire::MapMirror window_;
   BatchStream<TsdfType, voxel::TsdfLayer> local_area_;
   uint64_t local_area_version_ = 0;
   uint64_t published_version_ = 0;
   uint64_t poses_published_ = 0;
-  uint64_t overwritten_ = 0;
   size_t restored_submaps_ = 0;
   nlohmann::json closures_ = nlohmann::json::array();
   SimTime solve_due_;
@@ -325,23 +311,13 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& co
   if (!map) map = std::make_unique<GlobalMap>(config.map);
 
   Endpoints e;
-  transport::SubscriberOptions<HeaderType> header_options;
-  header_options.queue_capacity = 8;
-  auto headers = transport::Subscriber<HeaderType>::Create(context.participant, topics::kSubmap,
-                                                           header_options);
-  if (!headers.ok()) return Error{headers.reason()};
-  e.headers = std::move(headers).value();
-  // Both block streams publish up to max_batches_per_step (4 by default) batches a step. This
-  // process is restarted after a crash, and Fast DDS 2.9's data-sharing reader attaching to a
-  // running writer's pool can wedge (it never acknowledges again, the writer's pool stays full and
-  // the sliding window stops: seen in integration.submaps.restart), so these readers take copies
-  // through the SHM transport (glocal_stream_copy) instead of reading the pool in place.
+  auto submaps =
+      voxel::wire::SubmapReceiver::Create(context.participant, config.map.layer, "submaps");
+  if (!submaps.ok()) return Error{submaps.reason()};
+  e.submaps = std::move(submaps).value();
+  // The window's blocks as copies too (see SubmapReceiver: this process is the one restarted).
   transport::EndpointOptions block_options;
   block_options.profile = "glocal_stream_copy";
-  auto blocks = transport::LoanSubscriber<TsdfType>::Create(
-      context.participant, topics::kSubmapBlocks, block_options, 8);
-  if (!blocks.ok()) return Error{blocks.reason()};
-  e.blocks = std::move(blocks).value();
   auto window = transport::LoanSubscriber<TsdfType>::Create(context.participant,
                                                             topics::kWindowTsdf, block_options, 8);
   if (!window.ok()) return Error{window.reason()};
