@@ -93,7 +93,11 @@ class FrontiersNode final : public transport::Node {
     const FrontierSet set = tracker_.Update(&window);
     update_ms_ += Ms(std::chrono::steady_clock::now() - t0);
     ++updates_;
-    last_ = set;
+    last_ = {{"clusters", set.clusters.size()},
+             {"candidates", set.candidates},
+             {"active", set.active},
+             {"small_clusters", set.small_clusters},
+             {"explored", set.explored()}};
     return Publish(set, tick.time);
   }
 
@@ -105,13 +109,7 @@ class FrontiersNode final : public transport::Node {
             {"updates", updates_},
             {"published", published_},
             {"frontiers_hash", frontiers_hash_},
-            {"last_set",
-             {{"clusters", last_.clusters.size()},
-              {"candidates", last_.candidates},
-              {"active", last_.active},
-              {"small_clusters", last_.small_clusters},
-              {"explored", last_.explored()},
-              {"pose_version", pose_version_}}},
+            {"last_set", LastSet()},
             {"candidates_ms", candidates_ms_},
             {"esdf_ms", esdf_ms_},
             {"skeleton_ms", skeleton_ms_},
@@ -121,6 +119,12 @@ class FrontiersNode final : public transport::Node {
   }
 
  private:
+  nlohmann::json LastSet() const {
+    nlohmann::json j = last_;
+    j["pose_version"] = pose_version_;
+    return j;
+  }
+
   void AddSubmap(const voxel::Submap& s) {
     auto t0 = std::chrono::steady_clock::now();
     SubmapFrontiers frontiers = ComputeSubmapFrontiers(s, config_.tracker.candidates);
@@ -177,8 +181,8 @@ class FrontiersNode final : public transport::Node {
   FrontierTracker tracker_;
   voxel::EsdfIntegrator esdf_;
   voxel::wire::MapMirror window_;
-  std::map<uint32_t, SkeletonGraph> skeletons_;  // for the path service
-  FrontierSet last_;
+  std::map<uint32_t, SkeletonGraph> skeletons_;     // for the path service
+  nlohmann::json last_ = nlohmann::json::object();  // the newest set's counts
   SimTime next_update_;
   uint64_t pose_version_ = 0;
   uint64_t updates_ = 0, published_ = 0, overwritten_ = 0, frontiers_hash_ = 0;
@@ -212,10 +216,7 @@ Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig
   if (!submaps.ok()) return Error{submaps.reason()};
   e.submaps = std::move(submaps).value();
   // The window's blocks as copies too (see SubmapReceiver).
-  transport::EndpointOptions block_options;
-  block_options.profile = "glocal_stream_copy";
-  auto window = transport::LoanSubscriber<TsdfType>::Create(context.participant,
-                                                            topics::kWindowTsdf, block_options, 8);
+  auto window = voxel::wire::SubscribeBatchCopies(context.participant, topics::kWindowTsdf);
   if (!window.ok()) return Error{window.reason()};
   e.window = std::move(window).value();
   transport::SubscriberOptions<PosesType> pose_options;

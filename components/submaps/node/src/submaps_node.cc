@@ -316,10 +316,7 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& co
   if (!submaps.ok()) return Error{submaps.reason()};
   e.submaps = std::move(submaps).value();
   // The window's blocks as copies too (see SubmapReceiver: this process is the one restarted).
-  transport::EndpointOptions block_options;
-  block_options.profile = "glocal_stream_copy";
-  auto window = transport::LoanSubscriber<TsdfType>::Create(context.participant,
-                                                            topics::kWindowTsdf, block_options, 8);
+  auto window = voxel::wire::SubscribeBatchCopies(context.participant, topics::kWindowTsdf);
   if (!window.ok()) return Error{window.reason()};
   e.window = std::move(window).value();
   transport::SubscriberOptions<ClosureType> closure_options;

@@ -6,6 +6,14 @@
 
 namespace glocal::voxel::wire {
 
+Result<std::unique_ptr<transport::LoanSubscriber<glocal_msgs::mapping::TsdfBlockBatchPubSubType>>>
+SubscribeBatchCopies(transport::Participant& participant, const char* topic) {
+  transport::EndpointOptions options;
+  options.profile = "glocal_stream_copy";
+  return transport::LoanSubscriber<glocal_msgs::mapping::TsdfBlockBatchPubSubType>::Create(
+      participant, topic, options, 8);
+}
+
 Result<std::unique_ptr<SubmapReceiver>> SubmapReceiver::Create(transport::Participant& participant,
                                                                const voxel::LayerConfig& layer,
                                                                std::string component) {
@@ -15,10 +23,7 @@ Result<std::unique_ptr<SubmapReceiver>> SubmapReceiver::Create(transport::Partic
       transport::Subscriber<HeaderType>::Create(participant, topics::kSubmap, header_options);
   if (!headers.ok()) return Error{headers.reason()};
   // The window publishes up to max_batches_per_step (4 by default) batches a step.
-  transport::EndpointOptions block_options;
-  block_options.profile = "glocal_stream_copy";
-  auto blocks = transport::LoanSubscriber<TsdfType>::Create(participant, topics::kSubmapBlocks,
-                                                            block_options, 8);
+  auto blocks = SubscribeBatchCopies(participant, topics::kSubmapBlocks);
   if (!blocks.ok()) return Error{blocks.reason()};
   return std::unique_ptr<SubmapReceiver>(new SubmapReceiver(
       std::move(headers).value(), std::move(blocks).value(), layer, std::move(component)));

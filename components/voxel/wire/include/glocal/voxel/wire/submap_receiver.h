@@ -24,6 +24,11 @@
 
 namespace glocal::voxel::wire {
 
+// A reader of a block-batch topic (the window's TSDF, the submap blocks) that takes copies
+// rather than reading the writer's pool in place (see above), with room for 8 batches.
+Result<std::unique_ptr<transport::LoanSubscriber<glocal_msgs::mapping::TsdfBlockBatchPubSubType>>>
+SubscribeBatchCopies(transport::Participant& participant, const char* topic);
+
 class SubmapReceiver {
  public:
   // `component` prefixes the warnings about dropped input.
