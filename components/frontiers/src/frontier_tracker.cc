@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <array>
 #include <numbers>
 #include <string>
 #include <unordered_set>
@@ -17,6 +17,82 @@ void InsertSorted(std::vector<uint32_t>& ids, uint32_t id) {
   if (it == ids.end() || *it != id) ids.insert(it, id);
 }
 
+// A set of voxels, one bit per voxel of 16^3 blocks, remembering the block of the last lookup:
+// region growing tests 26 neighbours per voxel, nearly all in the block of the one before.
+class VoxelBits {
+ public:
+  explicit VoxelBits(const std::vector<voxel::VoxelIndex>& voxels) {
+    for (const voxel::VoxelIndex& v : voxels) {
+      const voxel::BlockIndex b = BlockOf(v);
+      Words& words = blocks_[b];
+      const int32_t i = Bit(v);
+      words[i >> 6] |= uint64_t{1} << (i & 63);
+    }
+  }
+
+  // Removes v; false if it was not in the set.
+  bool Erase(const voxel::VoxelIndex& v) {
+    Words* words = WordsOf(BlockOf(v));
+    if (words == nullptr) return false;
+    const int32_t i = Bit(v);
+    uint64_t& word = (*words)[i >> 6];
+    const uint64_t bit = uint64_t{1} << (i & 63);
+    if ((word & bit) == 0) return false;
+    word &= ~bit;
+    return true;
+  }
+
+  // Removes the members among mid - x, mid, mid + x and appends them to `out` in that order.
+  // A row of a block is 16 bits of one word: inside the block, one test for all three.
+  void TakeRow(const voxel::VoxelIndex& mid, std::vector<voxel::VoxelIndex>& out) {
+    const int32_t lx = mid.x() & kMask;
+    if (lx == 0 || lx == kMask) {
+      for (int32_t dx = -1; dx <= 1; ++dx) {
+        const voxel::VoxelIndex v = mid + voxel::VoxelIndex(dx, 0, 0);
+        if (Erase(v)) out.push_back(v);
+      }
+      return;
+    }
+    Words* words = WordsOf(BlockOf(mid));
+    if (words == nullptr) return;
+    const int32_t i = Bit(mid) - 1;
+    uint64_t& word = (*words)[i >> 6];
+    const uint64_t hits = (word >> (i & 63)) & 7u;
+    if (hits == 0) return;
+    word &= ~(hits << (i & 63));
+    for (int32_t dx = -1; dx <= 1; ++dx) {
+      if ((hits >> (dx + 1)) & 1u) out.push_back(mid + voxel::VoxelIndex(dx, 0, 0));
+    }
+  }
+
+ private:
+  static constexpr int32_t kShift = 4;  // 16 voxels per block side
+  static constexpr int32_t kMask = (1 << kShift) - 1;
+  using Words = std::array<uint64_t, (1 << (3 * kShift)) / 64>;
+
+  static voxel::BlockIndex BlockOf(const voxel::VoxelIndex& v) {
+    return {v.x() >> kShift, v.y() >> kShift, v.z() >> kShift};
+  }
+  static int32_t Bit(const voxel::VoxelIndex& v) {
+    return (v.x() & kMask) | (v.y() & kMask) << kShift | (v.z() & kMask) << (2 * kShift);
+  }
+
+  Words* WordsOf(const voxel::BlockIndex& b) {
+    if (!have_block_ || b != block_) {
+      const auto it = blocks_.find(b);
+      words_ = it == blocks_.end() ? nullptr : &it->second;
+      block_ = b;
+      have_block_ = true;
+    }
+    return words_;
+  }
+
+  std::unordered_map<voxel::BlockIndex, Words, voxel::IndexHash> blocks_;
+  bool have_block_ = false;
+  voxel::BlockIndex block_ = voxel::BlockIndex::Zero();
+  Words* words_ = nullptr;
+};
+
 }  // namespace
 
 void FrontierTrackerConfig::Validate(ConfigErrors& e) const {
@@ -29,23 +105,19 @@ void FrontierTrackerConfig::Validate(ConfigErrors& e) const {
 
 std::vector<std::vector<voxel::VoxelIndex>> RegionGrow(const std::vector<voxel::VoxelIndex>& voxels,
                                                        int32_t min_voxels, uint64_t& small) {
-  std::unordered_set<voxel::VoxelIndex, voxel::IndexHash> unvisited(voxels.begin(), voxels.end());
+  VoxelBits unvisited(voxels);
   std::vector<std::vector<voxel::VoxelIndex>> groups;
-  std::deque<voxel::VoxelIndex> queue;
+  std::vector<voxel::VoxelIndex> group;
   for (const voxel::VoxelIndex& seed : voxels) {
-    if (unvisited.erase(seed) == 0) continue;
-    std::vector<voxel::VoxelIndex> group;
-    queue.push_back(seed);
-    while (!queue.empty()) {
-      const voxel::VoxelIndex v = queue.front();
-      queue.pop_front();
-      group.push_back(v);
+    if (!unvisited.Erase(seed)) continue;
+    // The group is its own breadth-first queue: voxels are appended as they are met.
+    group.clear();
+    group.push_back(seed);
+    for (size_t next = 0; next < group.size(); ++next) {
+      const voxel::VoxelIndex v = group[next];
       for (int32_t dz = -1; dz <= 1; ++dz) {
         for (int32_t dy = -1; dy <= 1; ++dy) {
-          for (int32_t dx = -1; dx <= 1; ++dx) {
-            const voxel::VoxelIndex n = v + voxel::VoxelIndex(dx, dy, dz);
-            if (unvisited.erase(n) > 0) queue.push_back(n);
-          }
+          unvisited.TakeRow(v + voxel::VoxelIndex(0, dy, dz), group);
         }
       }
     }
@@ -53,7 +125,7 @@ std::vector<std::vector<voxel::VoxelIndex>> RegionGrow(const std::vector<voxel::
       ++small;
       continue;
     }
-    groups.push_back(std::move(group));
+    groups.push_back(group);
   }
   return groups;
 }
@@ -101,25 +173,24 @@ std::map<uint32_t, Pose4Dof> FrontierTracker::placed_poses() const {
   return out;
 }
 
-bool FrontierTracker::ObservedBy(uint32_t id, const Placement& p,
-                                 const Eigen::Vector3d& c_O) const {
-  return submaps_.at(id).observed.Observed(grid_.VoxelOf(p.T_M_O * c_O));
+void FrontierTracker::SetObservers(Entry& entry, int32_t observers) {
+  if (observers < 0) Die("frontiers: negative observer count");
+  if (entry.observers == 0 && observers > 0) unobserved_.erase(entry.voxel);
+  if (entry.observers > 0 && observers == 0) unobserved_.insert(entry.voxel);
+  entry.observers = observers;
 }
 
 void FrontierTracker::CountObservations(uint32_t id, const Placement& p, int32_t delta) {
   // The index's cells of the submap cover its observed blocks: nothing outside can be observed.
+  ObservedMask::Lookup observed(submaps_.at(id).observed);
   for (const voxel::CellIndex& cell : index_.CellsOf(id)) {
     const auto bucket = buckets_.find(cell);
     if (bucket == buckets_.end()) continue;
-    for (const voxel::VoxelIndex& v : bucket->second) {
+    for (const uint32_t slot : bucket->second) {
       ++rechecked_;
-      if (!ObservedBy(id, p, grid_.Center(v))) continue;
-      Entry& entry = entries_.at(v);
-      const bool was_unobserved = entry.observers == 0;
-      entry.observers += delta;
-      if (entry.observers < 0) Die("frontiers: negative observer count");
-      if (was_unobserved) unobserved_.erase(v);
-      if (entry.observers == 0) unobserved_.insert(v);
+      Entry& entry = entries_[slot];
+      if (!observed.Observed(grid_.VoxelOf(p.T_M_O * grid_.Center(entry.voxel)))) continue;
+      SetObservers(entry, entry.observers + delta);
     }
   }
 }
@@ -132,15 +203,20 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   p.T_M_O = T.inverse();
   p.voxels_O.reserve(s.candidates_M.size());
   // Each O voxel belongs to the M voxel its centre falls in (as every other lookup here), so a
-  // rotated submap's candidates leave no holes, and a candidate's owners never observe it.
+  // rotated submap's candidates leave no holes, and a candidate's owners never observe it. The
+  // 27 O voxels around where a candidate lands are its possible preimages; their centres in M
+  // are the landing voxel's plus fixed steps.
+  std::array<Eigen::Vector3d, 27> steps_M;
+  for (int32_t k = 0; k < 27; ++k) {
+    const Eigen::Vector3d d(k % 3 - 1, (k / 3) % 3 - 1, k / 9 - 1);
+    steps_M[k] = p.T_M_O.linear() * (d * grid_.voxel_size());
+  }
   for (const voxel::VoxelIndex& c : s.candidates_M) {
     const voxel::VoxelIndex landing = grid_.VoxelOf(T * grid_.Center(c));
-    for (int32_t dz = -1; dz <= 1; ++dz) {
-      for (int32_t dy = -1; dy <= 1; ++dy) {
-        for (int32_t dx = -1; dx <= 1; ++dx) {
-          const voxel::VoxelIndex v = landing + voxel::VoxelIndex(dx, dy, dz);
-          if (grid_.VoxelOf(p.T_M_O * grid_.Center(v)) == c) p.voxels_O.push_back(v);
-        }
+    const Eigen::Vector3d landing_M = p.T_M_O * grid_.Center(landing);
+    for (int32_t k = 0; k < 27; ++k) {
+      if (grid_.VoxelOf(landing_M + steps_M[k]) == c) {
+        p.voxels_O.push_back(landing + voxel::VoxelIndex(k % 3 - 1, (k / 3) % 3 - 1, k / 9 - 1));
       }
     }
   }
@@ -149,18 +225,52 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   // The candidates already there that this submap observes, then its own (which it does not).
   index_.Insert(id, T_O_M, grid_, s.observed.blocks());
   CountObservations(id, p, +1);
+  // New candidates are counted over the placed submaps of their cell; consecutive candidates
+  // (IndexLess order) mostly share a cell, whose submaps are looked up once.
+  struct Observer {
+    const Placement* placement;
+    ObservedMask::Lookup observed;
+  };
+  std::vector<Observer> observers;
+  bool have_cell = false;
+  voxel::CellIndex cell = voxel::CellIndex::Zero();
   for (const voxel::VoxelIndex& v : p.voxels_O) {
+    const auto [it, inserted] = slot_of_.try_emplace(v, 0);
+    if (!inserted) {
+      InsertSorted(entries_[it->second].owners, id);
+      continue;
+    }
+    if (free_slots_.empty()) {
+      it->second = static_cast<uint32_t>(entries_.size());
+      entries_.emplace_back();
+    } else {
+      it->second = free_slots_.back();
+      free_slots_.pop_back();
+    }
+    Entry& entry = entries_[it->second];
+    entry.voxel = v;
+    entry.owners.assign(1, id);
+    entry.observers = 0;
     const Eigen::Vector3d c_O = grid_.Center(v);
-    auto [it, inserted] = entries_.try_emplace(v);
-    InsertSorted(it->second.owners, id);
-    if (!inserted) continue;
-    buckets_[index_.CellOf(c_O)].push_back(v);
-    for (uint32_t other : index_.SubmapsAt(c_O)) {
-      const auto placed = placed_.find(other);
-      if (placed != placed_.end() && ObservedBy(other, placed->second, c_O)) ++it->second.observers;
+    const voxel::CellIndex here = index_.CellOf(c_O);
+    std::vector<uint32_t>& bucket = buckets_[here];
+    entry.bucket_slot = static_cast<uint32_t>(bucket.size());
+    bucket.push_back(it->second);
+    if (!have_cell || here != cell) {
+      observers.clear();
+      for (uint32_t other : index_.SubmapsAt(c_O)) {
+        const auto placed = placed_.find(other);
+        if (placed == placed_.end()) continue;
+        observers.push_back({&placed->second, ObservedMask::Lookup(submaps_.at(other).observed)});
+      }
+      cell = here;
+      have_cell = true;
+    }
+    for (Observer& o : observers) {
+      if (o.observed.Observed(grid_.VoxelOf(o.placement->T_M_O * c_O))) ++entry.observers;
     }
     ++rechecked_;
-    if (it->second.observers == 0) unobserved_.insert(v);
+    if (entry.observers == 0) unobserved_.insert(v);
   }
   placed_.insert_or_assign(id, std::move(p));
 }
@@ -171,21 +281,27 @@ void FrontierTracker::Unplace(uint32_t id) {
   CountObservations(id, p, -1);
   index_.Remove(id);
   for (const voxel::VoxelIndex& v : p.voxels_O) {
-    const auto it = entries_.find(v);
-    if (it == entries_.end())
+    const auto it = slot_of_.find(v);
+    if (it == slot_of_.end())
       Die("frontiers: a candidate of submap " + std::to_string(id) + " lost");
-    std::vector<uint32_t>& owners = it->second.owners;
+    const uint32_t slot = it->second;
+    Entry& entry = entries_[slot];
+    std::vector<uint32_t>& owners = entry.owners;
     owners.erase(std::remove(owners.begin(), owners.end(), id), owners.end());
     if (!owners.empty()) continue;
-    entries_.erase(it);
     const voxel::CellIndex cell = index_.CellOf(grid_.Center(v));
-    std::vector<voxel::VoxelIndex>& bucket = buckets_.at(cell);
-    const auto slot = std::find(bucket.begin(), bucket.end(), v);
-    if (slot == bucket.end()) Die("frontiers: a candidate is missing from its cell");
-    *slot = bucket.back();  // order within a cell does not matter: counts commute
+    std::vector<uint32_t>& bucket = buckets_.at(cell);
+    if (entry.bucket_slot >= bucket.size() || bucket[entry.bucket_slot] != slot) {
+      Die("frontiers: a candidate is missing from its cell");
+    }
+    // Order within a cell does not matter: counts commute.
+    bucket[entry.bucket_slot] = bucket.back();
+    entries_[bucket.back()].bucket_slot = entry.bucket_slot;
     bucket.pop_back();
     if (bucket.empty()) buckets_.erase(cell);
     unobserved_.erase(v);
+    slot_of_.erase(it);
+    free_slots_.push_back(slot);
   }
 }
 
@@ -217,13 +333,13 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed) {
     active.push_back(v);
   }
   std::sort(active.begin(), active.end(), voxel::IndexLess);  // a fixed seed order
-  out.candidates = entries_.size();
+  out.candidates = slot_of_.size();
   out.active = active.size();
   for (const std::vector<voxel::VoxelIndex>& group :
        RegionGrow(active, config_.min_cluster_voxels, out.small_clusters)) {
     FrontierCluster cluster = ToCluster(group, grid_);
     for (const voxel::VoxelIndex& v : group) {
-      for (uint32_t id : entries_.at(v).owners) InsertSorted(cluster.owners, id);
+      for (uint32_t id : entries_[slot_of_.at(v)].owners) InsertSorted(cluster.owners, id);
     }
     out.clusters.push_back(std::move(cluster));
   }

@@ -39,6 +39,19 @@ bool ObservedMask::Observed(const voxel::VoxelIndex& v) const {
   return (it->second[i >> 6] >> (i & 63)) & 1u;
 }
 
+bool ObservedMask::Lookup::Observed(const voxel::VoxelIndex& v) {
+  const voxel::BlockIndex b = mask_->grid_.BlockOf(v);
+  if (!have_block_ || b != block_) {
+    const auto it = mask_->bits_.find(b);
+    words_ = it == mask_->bits_.end() ? nullptr : it->second.data();
+    block_ = b;
+    have_block_ = true;
+  }
+  if (words_ == nullptr) return false;
+  const int32_t i = mask_->grid_.Linear(mask_->grid_.LocalOf(v));
+  return (words_[i >> 6] >> (i & 63)) & 1u;
+}
+
 size_t ObservedMask::MemoryBytes() const {
   size_t words = 0;
   for (const auto& [b, w] : bits_) words += w.size();

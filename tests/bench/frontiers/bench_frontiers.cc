@@ -19,6 +19,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -132,19 +133,29 @@ void BM_OursArrival(benchmark::State& state) {
   const size_t n = static_cast<size_t>(state.range(0));
   const FrontierTracker before = TrackerWith(n - 1);
   FrontierSet set;
+  double add_s = 0.0, update_s = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     FrontierTracker tracker = before;
     SubmapFrontiers arrival = Flight().frontiers[n - 1];
     state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
     if (Status s = tracker.AddSubmap(std::move(arrival)); !s.ok()) Fail(s.reason());
+    const auto t1 = std::chrono::steady_clock::now();
     set = tracker.Update(nullptr);
+    const auto t2 = std::chrono::steady_clock::now();
+    add_s += std::chrono::duration<double>(t1 - t0).count();
+    update_s += std::chrono::duration<double>(t2 - t1).count();
     state.PauseTiming();
     benchmark::DoNotOptimize(set);
     { const FrontierTracker discard = std::move(tracker); }
     state.ResumeTiming();
   }
   Count(state, set);
+  // Where an arrival's time goes: placing the submap, then the window check and clustering.
+  const double runs = static_cast<double>(state.iterations());
+  state.counters["add_ms"] = add_s * 1e3 / runs;
+  state.counters["update_ms"] = update_s * 1e3 / runs;
 }
 
 void BM_OursAllMoved(benchmark::State& state) {

@@ -114,8 +114,10 @@ class FrontierTracker {
 
  private:
   struct Entry {
-    std::vector<uint32_t> owners;  // sorted
+    voxel::VoxelIndex voxel;
+    std::vector<uint32_t> owners;  // sorted; empty: the slot is free
     int32_t observers = 0;         // placed submaps observing it
+    uint32_t bucket_slot = 0;      // its position in its cell's bucket
   };
   struct Placement {
     Pose4Dof T_O_M;
@@ -128,7 +130,7 @@ class FrontierTracker {
   // Adds `delta` to the count of every candidate in the submap's index cells that it observes
   // (the submap must be in the index).
   void CountObservations(uint32_t id, const Placement& p, int32_t delta);
-  bool ObservedBy(uint32_t id, const Placement& p, const Eigen::Vector3d& c_O) const;
+  void SetObservers(Entry& entry, int32_t observers);
 
   FrontierTrackerConfig config_;
   voxel::Grid grid_;
@@ -136,10 +138,13 @@ class FrontierTracker {
   std::map<uint32_t, SubmapFrontiers> submaps_;
   std::map<uint32_t, Placement> placed_;
   std::map<uint32_t, Pose4Dof> newest_poses_;
-  // The candidates (the spatial hash), and their voxels by spatial-index cell: a placement
-  // visits the cells of its submap.
-  std::unordered_map<voxel::VoxelIndex, Entry, voxel::IndexHash> entries_;
-  std::unordered_map<voxel::CellIndex, std::vector<voxel::VoxelIndex>, voxel::IndexHash> buckets_;
+  // The candidates (the spatial hash: voxel -> slot in entries_, slots reused through
+  // free_slots_ so that copies of the tracker stay valid), and their slots by spatial-index
+  // cell: a placement visits the cells of its submap.
+  std::vector<Entry> entries_;
+  std::vector<uint32_t> free_slots_;
+  std::unordered_map<voxel::VoxelIndex, uint32_t, voxel::IndexHash> slot_of_;
+  std::unordered_map<voxel::CellIndex, std::vector<uint32_t>, voxel::IndexHash> buckets_;
   // Entries no submap observes.
   std::unordered_set<voxel::VoxelIndex, voxel::IndexHash> unobserved_;
   uint64_t rechecked_ = 0;

@@ -41,6 +41,19 @@ class ObservedMask {
   explicit ObservedMask(const voxel::TsdfLayer& layer);
 
   bool Observed(const voxel::VoxelIndex& v) const;
+  // Lookups that remember the previous one's block: a run of nearby voxels costs one hash
+  // lookup per block instead of one per voxel. Valid while the mask lives.
+  class Lookup {
+   public:
+    explicit Lookup(const ObservedMask& mask) : mask_(&mask) {}
+    bool Observed(const voxel::VoxelIndex& v);
+
+   private:
+    const ObservedMask* mask_;
+    bool have_block_ = false;
+    voxel::BlockIndex block_ = voxel::BlockIndex::Zero();
+    const uint64_t* words_ = nullptr;  // null: the block has nothing observed
+  };
   const voxel::Grid& grid() const { return grid_; }
   // Blocks with at least one observed voxel, IndexLess order.
   const std::vector<voxel::BlockIndex>& blocks() const { return blocks_; }

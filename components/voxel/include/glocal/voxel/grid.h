@@ -56,6 +56,7 @@ inline int32_t FloorDiv(int32_t a, int32_t b) {
 
 class Grid {
  public:
+  // Aborts unless voxels_per_side is a power of two in [2, 64] (LayerConfig::Validate).
   explicit Grid(const LayerConfig& config);
 
   double voxel_size() const { return voxel_size_; }
@@ -71,14 +72,14 @@ class Grid {
   Eigen::Vector3d Center(const VoxelIndex& v) const {
     return (v.cast<double>().array() + 0.5).matrix() * voxel_size_;
   }
+  // (voxels_per_side is a power of two: an arithmetic shift is the floor division)
   BlockIndex BlockOf(const VoxelIndex& v) const {
-    return {FloorDiv(v.x(), vps_), FloorDiv(v.y(), vps_), FloorDiv(v.z(), vps_)};
+    return {v.x() >> shift_, v.y() >> shift_, v.z() >> shift_};
   }
   BlockIndex BlockOfPoint(const Eigen::Vector3d& p) const { return BlockOf(VoxelOf(p)); }
   // Index within its block, each coordinate in [0, voxels_per_side).
   Eigen::Vector3i LocalOf(const VoxelIndex& v) const {
-    return {v.x() - FloorDiv(v.x(), vps_) * vps_, v.y() - FloorDiv(v.y(), vps_) * vps_,
-            v.z() - FloorDiv(v.z(), vps_) * vps_};
+    return {v.x() & (vps_ - 1), v.y() & (vps_ - 1), v.z() & (vps_ - 1)};
   }
   // Linear index of a local index: x + vps * (y + vps * z) (the wire layout of mapping.idl).
   int32_t Linear(const Eigen::Vector3i& local) const {
@@ -97,6 +98,7 @@ class Grid {
   double voxel_size_;
   double inv_voxel_size_;
   int32_t vps_;
+  int32_t shift_;  // log2(vps_)
 };
 
 }  // namespace glocal::voxel
