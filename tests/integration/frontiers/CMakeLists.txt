@@ -1,7 +1,8 @@
-# The frontier service through the launcher, in a lockstep maze run. Domains 220..224 belong to
-# frontiers/.
+# The frontier service through the launcher in maze runs, lockstep and paced by the wall clock
+# (with this test process asking for paths). Domains 220..224 belong to frontiers/.
 add_executable(integration_frontiers frontiers_test.cc)
-target_link_libraries(integration_frontiers PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(integration_frontiers PRIVATE glocal_transport GTest::gtest_main
+  nlohmann_json::nlohmann_json)
 target_include_directories(integration_frontiers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../launcher)
 target_compile_definitions(integration_frontiers PRIVATE
   GLOCAL_LAUNCHER="$<TARGET_FILE:glocal>"
@@ -12,3 +13,5 @@ glocal_target_options(integration_frontiers)
 
 glocal_gtest_case(integration_frontiers integration.frontiers.maze
   FrontiersRun.MazeFlightHasFrontiersTheSameInEveryRun 220 900)
+glocal_gtest_case(integration_frontiers integration.frontiers.paths
+  FrontiersRun.PathRequestsAreAnsweredWhileTheMazeIsExplored 221 600)

@@ -2,6 +2,7 @@ include(GoogleTest)
 
 # Every *_test.cc here, with the sliding window's support (the maze flight's submaps).
 file(GLOB unit_frontiers_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+list(APPEND unit_frontiers_sources ${CMAKE_CURRENT_SOURCE_DIR}/synthetic_maps.cc)
 add_executable(unit_frontiers ${unit_frontiers_sources}
   ${CMAKE_CURRENT_SOURCE_DIR}/../sliding_window/test_support.cc)
 target_link_libraries(unit_frontiers PRIVATE glocal_frontiers glocal_sliding_window glocal_sensing

@@ -17,11 +17,13 @@
 #include <vector>
 
 #include "../sliding_window/test_support.h"
+#include "glocal/frontiers/path_service.h"
 #include "glocal/frontiers/skeleton.h"
 #include "glocal/sliding_window/sliding_window.h"
 #include "glocal/voxel/esdf.h"
 #include "glocal/voxel/queries.h"
 #include "glocal/voxel/spatial_index.h"
+#include "synthetic_maps.h"
 
 namespace glocal::frontiers {
 namespace {
@@ -469,29 +471,6 @@ TEST(PathSearchTest, ConfigValidationNamesFieldAndBound) {
 
 // --- Real skeletons: an L-shaped corridor seen by two submaps, one turned by 90 degrees.
 
-voxel::TsdfVoxel Observed(double distance_m) {
-  voxel::TsdfVoxel v;
-  v.observations = 1;
-  v.weight = voxel::kWeightScale;
-  v.weighted_distance =
-      std::llround(distance_m * voxel::kDistanceScale) * int64_t{voxel::kWeightScale};
-  return v;
-}
-
-void SetVoxel(voxel::TsdfLayer& layer, const voxel::VoxelIndex& v, const voxel::TsdfVoxel& value) {
-  const voxel::Grid& grid = layer.grid();
-  voxel::TsdfBlock& block = layer.Allocate(grid.BlockOf(v));
-  voxel::TsdfVoxel& slot = block.at(grid.Linear(grid.LocalOf(v)));
-  block.used += static_cast<int32_t>(value.observed()) - static_cast<int32_t>(slot.observed());
-  slot = value;
-}
-
-voxel::EsdfLayer EsdfOf(const voxel::TsdfLayer& tsdf) {
-  voxel::EsdfLayer esdf{tsdf.config()};
-  voxel::EsdfIntegrator(voxel::EsdfConfig{}).Update(tsdf, esdf);
-  return esdf;
-}
-
 // The global map as one ESDF in O: traversable under the conservative policy, visible when the
 // line meets no occupied voxel.
 class EsdfView : public TraversabilityView {
@@ -543,16 +522,18 @@ TEST(PathSearchTest, RealSkeletonsOfTwoSubmapsAroundACorner) {
         const Vector3i v(x, y, z);
         const std::optional<double> d = state(v);
         if (!d) continue;
-        SetVoxel(world, v, Observed(*d));
-        if (y < 16) SetVoxel(tsdf0, v - offset0, Observed(*d));
+        test::SetVoxel(world, v, test::Observed(*d));
+        if (y < 16) test::SetVoxel(tsdf0, v - offset0, test::Observed(*d));
         const Vector3i r = v - offset1;
-        if (x >= 30) SetVoxel(tsdf1, Vector3i(r.y(), -r.x() - 1, r.z()), Observed(*d));
+        if (x >= 30) {
+          test::SetVoxel(tsdf1, Vector3i(r.y(), -r.x() - 1, r.z()), test::Observed(*d));
+        }
       }
     }
   }
-  const voxel::EsdfLayer world_esdf = EsdfOf(world);
-  const voxel::EsdfLayer esdf0 = EsdfOf(tsdf0);
-  const voxel::EsdfLayer esdf1 = EsdfOf(tsdf1);
+  const voxel::EsdfLayer world_esdf = test::MakeEsdf(world);
+  const voxel::EsdfLayer esdf0 = test::MakeEsdf(tsdf0);
+  const voxel::EsdfLayer esdf1 = test::MakeEsdf(tsdf1);
   const double vs = 0.2;
   const Pose4Dof T_O_M0(offset0.cast<double>() * vs, 0.0);
   const Pose4Dof T_O_M1(offset1.cast<double>() * vs, std::numbers::pi / 2.0);
@@ -592,55 +573,32 @@ TEST(PathSearchTest, RealSkeletonsOfTwoSubmapsAroundACorner) {
   const double centre_lines = 6.2 + 7.2 + 1.4;
   EXPECT_GT(path.length_m, (goal_points.back() - start).norm());
   EXPECT_LT(path.length_m, 1.05 * centre_lines);
+
+  // The same search with the frontier service's view of the global map, the two submaps'
+  // clearances at their poses (no world ESDF): it links them around the corner too, and every
+  // leg it accepts is traversable in the world.
+  std::map<uint32_t, SubmapClearance> clearances;
+  clearances.emplace(0, SubmapClearance(esdf0));
+  clearances.emplace(1, SubmapClearance(esdf1));
+  const SubmapsView submaps_view(clearances, submaps.poses, submaps.index, submaps.grid);
+  const PathSearch service_search(PathSearchConfig{}, SkeletonsIn(submaps.skeletons),
+                                  submaps.poses, submaps.index, submaps_view);
+  const PathSearchResult service = service_search.FindPath(start, {1, goal_points});
+  ASSERT_TRUE(service.ok()) << service.reason;
+  const std::vector<Vector3d> service_polyline = PolylineO(*service.path, submaps.poses);
+  for (size_t i = 1; i + 1 < service_polyline.size(); ++i) {
+    EXPECT_TRUE(voxel::IsSegmentTraversable(world_esdf, service_polyline[i - 1],
+                                            service_polyline[i], 1.1,
+                                            voxel::UnknownSpace::kConservative))
+        << "leg " << i;
+  }
+  EXPECT_LT(service.path->length_m, 1.05 * centre_lines);
   std::cout << "L corridor, 2 submaps: " << submaps.skeletons.at(0).num_vertices() << " + "
             << submaps.skeletons.at(1).num_vertices() << " vertices, path " << path.length_m
             << " m (centre lines " << centre_lines << " m), " << path.waypoints.size()
             << " waypoints, " << result.stats.expanded << " expansions, " << result.stats.links
             << " links, " << result.stats.view_checks << " view checks" << std::endl;
 }
-
-// The global map as the union of submap ESDFs at their poses: a segment is traversable if one
-// submap listed at its ends finds it traversable (conservative), visible if none of them
-// observed an obstacle on it.
-class SubmapUnionView : public TraversabilityView {
- public:
-  SubmapUnionView(const std::map<uint32_t, voxel::EsdfLayer>& esdfs,
-                  const std::map<uint32_t, Pose4Dof>& poses, const voxel::SpatialIndex& index)
-      : esdfs_(esdfs), poses_(poses), index_(index) {}
-
-  bool SegmentTraversable(const Vector3d& a_O, const Vector3d& b_O,
-                          double radius_m) const override {
-    for (uint32_t id : Near(a_O, b_O)) {
-      const Pose4Dof T_M_O = poses_.at(id).Inverse();
-      if (voxel::IsSegmentTraversable(esdfs_.at(id), T_M_O * a_O, T_M_O * b_O, radius_m,
-                                      voxel::UnknownSpace::kConservative)) {
-        return true;
-      }
-    }
-    return false;
-  }
-  bool Visible(const Vector3d& a_O, const Vector3d& b_O) const override {
-    for (uint32_t id : Near(a_O, b_O)) {
-      const Pose4Dof T_M_O = poses_.at(id).Inverse();
-      if (voxel::FirstHit(esdfs_.at(id), T_M_O * a_O, T_M_O * b_O,
-                          voxel::UnknownSpace::kOptimistic)) {
-        return false;
-      }
-    }
-    return true;
-  }
-
- private:
-  std::vector<uint32_t> Near(const Vector3d& a_O, const Vector3d& b_O) const {
-    Eigen::AlignedBox3d box(a_O);
-    box.extend(b_O);
-    return index_.SubmapsInBox(box);
-  }
-
-  const std::map<uint32_t, voxel::EsdfLayer>& esdfs_;
-  const std::map<uint32_t, Pose4Dof>& poses_;
-  const voxel::SpatialIndex& index_;
-};
 
 // The real thing: the submaps the sliding window cut during 36 s of the maze route, their
 // skeletons linked at query time, and a path from where the robot is back to where it started.
@@ -659,14 +617,18 @@ TEST(PathSearchTest, MazeFlightSubmapsCarryAPathBackToTheStart) {
 
   Submaps submaps;
   std::map<uint32_t, voxel::EsdfLayer> esdfs;
+  std::map<uint32_t, SubmapClearance> clearances;
   size_t vertices = 0;
   for (const voxel::Submap& submap : cuts) {
-    const voxel::EsdfLayer& esdf = esdfs.emplace(submap.id, EsdfOf(submap.tsdf)).first->second;
+    const voxel::EsdfLayer& esdf =
+        esdfs.emplace(submap.id, test::MakeEsdf(submap.tsdf)).first->second;
+    clearances.emplace(submap.id, SubmapClearance(esdf));
     SkeletonGraph skeleton = BuildSkeleton(esdf, SkeletonConfig{});
     vertices += skeleton.num_vertices();
     submaps.AddGraph(submap.id, submap.T_O_M, std::move(skeleton), submap.tsdf.SortedBlocks());
   }
-  const SubmapUnionView view(esdfs, submaps.poses, submaps.index);
+  // The global map as the frontier service sees it: the submaps' clearances at their poses.
+  const SubmapsView view(clearances, submaps.poses, submaps.index, submaps.grid);
   const PathSearch search(PathSearchConfig{}, SkeletonsIn(submaps.skeletons), submaps.poses,
                           submaps.index, view);
 

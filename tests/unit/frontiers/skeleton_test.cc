@@ -20,9 +20,15 @@
 #include "glocal/sliding_window/sliding_window.h"
 #include "glocal/voxel/esdf.h"
 #include "glocal/voxel/queries.h"
+#include "synthetic_maps.h"
 
 namespace glocal::frontiers {
 namespace {
+
+using test::FreeShape;
+using test::InBox;
+using test::MakeEsdf;
+using test::MakeTsdf;
 
 using Eigen::Vector3d;
 using Eigen::Vector3i;
@@ -32,77 +38,6 @@ using voxel::VoxelState;
 
 constexpr double kVoxelM = 0.2;
 constexpr double kEps = 1e-9;
-
-voxel::TsdfVoxel Observed(double distance_m) {
-  voxel::TsdfVoxel v;
-  v.observations = 1;
-  v.weight = voxel::kWeightScale;
-  v.weighted_distance =
-      std::llround(distance_m * voxel::kDistanceScale) * int64_t{voxel::kWeightScale};
-  return v;
-}
-
-void SetVoxel(voxel::TsdfLayer& layer, const VoxelIndex& v, const voxel::TsdfVoxel& value) {
-  const voxel::Grid& grid = layer.grid();
-  voxel::TsdfBlock& block = layer.Allocate(grid.BlockOf(v));
-  voxel::TsdfVoxel& slot = block.at(grid.Linear(grid.LocalOf(v)));
-  block.used += static_cast<int32_t>(value.observed()) - static_cast<int32_t>(slot.observed());
-  slot = value;
-}
-
-using FreeShape = std::function<bool(const VoxelIndex&)>;
-
-// A TSDF over the voxel box [lo, hi] grown by one: voxels of the shape are observed free, the
-// voxels 26-adjacent to them are observed occupied (walls, floor, ceiling), everything else and
-// every voxel outside `observed` (if given) is unknown. The z slices are written upwards or
-// downwards, so tests can vary the blocks' hash order.
-voxel::TsdfLayer MakeTsdf(const Vector3i& lo, const Vector3i& hi, const FreeShape& free,
-                          bool reverse_order = false, const FreeShape& observed = nullptr) {
-  voxel::TsdfLayer tsdf{voxel::LayerConfig{}};
-  const auto is_wall = [&](const VoxelIndex& v) {
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (free(v + Vector3i(dx, dy, dz))) return true;
-        }
-      }
-    }
-    return false;
-  };
-  for (int k = 0; k <= hi.z() - lo.z() + 2; ++k) {
-    const int z = reverse_order ? hi.z() + 1 - k : lo.z() - 1 + k;
-    for (int y = lo.y() - 1; y <= hi.y() + 1; ++y) {
-      for (int x = lo.x() - 1; x <= hi.x() + 1; ++x) {
-        const VoxelIndex v(x, y, z);
-        if (observed && !observed(v)) continue;
-        if (free(v)) {
-          SetVoxel(tsdf, v, Observed(0.3));
-        } else if (is_wall(v)) {
-          SetVoxel(tsdf, v, Observed(0.0));
-        }
-      }
-    }
-  }
-  return tsdf;
-}
-
-voxel::EsdfLayer MakeEsdf(const voxel::TsdfLayer& tsdf, bool conservative = true) {
-  voxel::EsdfConfig config;
-  config.conservative = conservative;
-  voxel::EsdfLayer esdf{tsdf.config()};
-  voxel::EsdfIntegrator(config).Update(tsdf, esdf);
-  return esdf;
-}
-
-voxel::EsdfLayer MakeEsdf(const Vector3i& lo, const Vector3i& hi, const FreeShape& free) {
-  return MakeEsdf(MakeTsdf(lo, hi, free));
-}
-
-FreeShape InBox(const Vector3i& lo, const Vector3i& hi) {
-  return [lo, hi](const VoxelIndex& v) {
-    return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all();
-  };
-}
 
 // Every voxel centre of the layer's blocks for which pred holds, blocks in SortedBlocks order.
 std::vector<Vector3d> CentresWhere(const voxel::EsdfLayer& esdf,

@@ -2,17 +2,21 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <spdlog/spdlog.h>
 
 #include "glocal/common/fnv.h"
+#include "glocal/frontiers/path_service.h"
 #include "glocal/frontiers/submap_frontiers.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
 #include "glocal/transport/subscriber.h"
 #include "glocal/transport/topics.h"
+#include "glocal/voxel/queries.h"
 #include "glocal/voxel/wire/map_mirror.h"
 #include "glocal/voxel/wire/submap_receiver.h"
 #include "glocal_msgs/frontiersPubSubTypes.h"
@@ -26,6 +30,17 @@ void FrontiersConfig::Validate(ConfigErrors& e) const {
           update_period_s, "must be finite and > 0");
   e.Check(esdf.conservative, "esdf.conservative", esdf.conservative,
           "must be true: skeletons clear the conservative distance");
+  e.Check(path.verify_skeleton_edges || path.robot_radius_m <= skeleton.robot_radius_m,
+          "path.robot_radius_m", path.robot_radius_m,
+          "must not exceed skeleton.robot_radius_m (" + std::to_string(skeleton.robot_radius_m) +
+              "), the radius the skeletons' edges clear, unless path.verify_skeleton_edges");
+  // The most a segment check asks of a voxel: the radius, half the sampling spacing (at most a
+  // quarter voxel) and half the voxel diagonal; the ESDF never stores more than its clamp.
+  const voxel::Grid grid(tracker.layer);
+  const double needed = path.robot_radius_m + 0.25 * grid.voxel_size() + voxel::HalfDiagonal(grid);
+  e.Check(needed < esdf.max_distance_m, "esdf.max_distance_m", esdf.max_distance_m,
+          "must exceed path.robot_radius_m plus a quarter voxel plus half a voxel diagonal (" +
+              std::to_string(needed) + " m): the clearance segments are checked against");
 }
 
 namespace {
@@ -34,6 +49,8 @@ namespace mapping = glocal_msgs::mapping;
 using TsdfType = mapping::TsdfBlockBatchPubSubType;
 using PosesType = glocal_msgs::submaps::SubmapPosesPubSubType;
 using FrontierSetType = glocal_msgs::frontiers::FrontierSetPubSubType;
+using RequestType = glocal_msgs::frontiers::GlobalPathRequestPubSubType;
+using ResponseType = glocal_msgs::frontiers::GlobalPathResponsePubSubType;
 
 constexpr uint32_t kWindowMapId = 0;
 
@@ -59,7 +76,25 @@ struct Endpoints {
   std::unique_ptr<transport::LoanSubscriber<TsdfType>> window;
   std::unique_ptr<transport::Subscriber<PosesType>> poses;
   std::unique_ptr<transport::Publisher<FrontierSetType>> frontiers;
+  std::unique_ptr<transport::Subscriber<RequestType>> requests;
+  std::unique_ptr<transport::Publisher<ResponseType>> responses;
 };
+
+uint8_t ToWire(PathStatus status) {
+  switch (status) {
+    case PathStatus::kFound:
+      return glocal_msgs::frontiers::PATH_FOUND;
+    case PathStatus::kNoFrontierLeft:
+      return glocal_msgs::frontiers::PATH_NO_FRONTIER_LEFT;
+    case PathStatus::kUnreachable:
+      return glocal_msgs::frontiers::PATH_UNREACHABLE;
+    case PathStatus::kRejected:
+      return glocal_msgs::frontiers::PATH_REJECTED;
+  }
+  Die("frontiers: unknown path status");
+}
+
+Eigen::Vector3d FromWire(const glocal_msgs::common::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
 class FrontiersNode final : public transport::Node {
  public:
@@ -71,6 +106,36 @@ class FrontiersNode final : public transport::Node {
         window_(config.tracker.layer, kWindowMapId) {}
 
   Status Step(const transport::Tick& tick) override {
+    if (Status s = Update(tick); !s.ok()) return s;
+    return AnswerRequests(tick.time);
+  }
+
+  nlohmann::json Summary() const override {
+    nlohmann::json paths = paths_;
+    paths["search_ms"] = path_ms_;
+    paths["max_search_ms"] = max_path_ms_;
+    return {{"submaps", tracker_.submaps().size()},
+            {"assembler", e_.submaps->stats().ToJson()},
+            {"submap_blocks_overwritten", e_.submaps->overwritten()},
+            {"window_blocks_overwritten", overwritten_},
+            {"updates", updates_},
+            {"published", published_},
+            {"frontiers_hash", frontiers_hash_},
+            {"last_set", LastSet()},
+            {"paths", paths},
+            {"candidates_ms", candidates_ms_},
+            {"esdf_ms", esdf_ms_},
+            {"skeleton_ms", skeleton_ms_},
+            {"update_ms", update_ms_},
+            {"skeleton_vertices", skeleton_vertices_},
+            {"skeleton_edges", skeleton_edges_},
+            {"clearance_bytes", clearance_bytes_}};
+  }
+
+ private:
+  // Takes the window, poses and submaps stamped before the tick; every update_period_s brings
+  // the frontier set up to date and publishes it.
+  Status Update(const transport::Tick& tick) {
     for (const auto& b : e_.window->TakeBefore(tick.time)) {
       if (!b.valid()) {
         ++overwritten_;
@@ -90,39 +155,78 @@ class FrontiersNode final : public transport::Node {
     next_update_ = tick.time + SimTime::FromSeconds(config_.update_period_s);
     const auto t0 = std::chrono::steady_clock::now();
     const WindowView window(window_.tsdf());
-    const FrontierSet set = tracker_.Update(&window);
+    set_ = tracker_.Update(&window);
     update_ms_ += Ms(std::chrono::steady_clock::now() - t0);
     ++updates_;
-    last_ = {{"clusters", set.clusters.size()},
-             {"candidates", set.candidates},
-             {"active", set.active},
-             {"small_clusters", set.small_clusters},
-             {"explored", set.explored()}};
-    return Publish(set, tick.time);
+    return Publish(*set_, tick.time);
   }
 
-  nlohmann::json Summary() const override {
-    return {{"submaps", tracker_.submaps().size()},
-            {"assembler", e_.submaps->stats().ToJson()},
-            {"submap_blocks_overwritten", e_.submaps->overwritten()},
-            {"window_blocks_overwritten", overwritten_},
-            {"updates", updates_},
-            {"published", published_},
-            {"frontiers_hash", frontiers_hash_},
-            {"last_set", LastSet()},
-            {"candidates_ms", candidates_ms_},
-            {"esdf_ms", esdf_ms_},
-            {"skeleton_ms", skeleton_ms_},
-            {"update_ms", update_ms_},
-            {"skeleton_vertices", skeleton_vertices_},
-            {"skeleton_edges", skeleton_edges_}};
-  }
-
- private:
   nlohmann::json LastSet() const {
-    nlohmann::json j = last_;
-    j["pose_version"] = pose_version_;
-    return j;
+    if (!set_) return nlohmann::json::object();
+    return {{"clusters", set_->clusters.size()},
+            {"candidates", set_->candidates},
+            {"active", set_->active},
+            {"small_clusters", set_->small_clusters},
+            {"explored", set_->explored()},
+            {"pose_version", pose_version_}};
+  }
+
+  // Answers every request stamped before `now` with the newest set and the current submaps.
+  Status AnswerRequests(SimTime now) {
+    const auto requests = e_.requests->TakeBefore(now);
+    if (requests.empty()) return Status::Ok();
+    const std::map<uint32_t, Pose4Dof> poses = tracker_.placed_poses();
+    const SubmapsView view(clearances_, poses, tracker_.spatial_index(),
+                           voxel::Grid(config_.tracker.layer));
+    const PathSearch search(config_.path, SkeletonsIn(skeletons_), poses,
+                            tracker_.spatial_index(), view);
+    for (const auto& r : requests) {
+      const PathRequest request{.start_O = FromWire(r->start_O()),
+                                .to_closest_frontier = r->to_closest_frontier(),
+                                .goal_O = FromWire(r->goal_O())};
+      const auto t0 = std::chrono::steady_clock::now();
+      const PathAnswer answer =
+          AnswerPathRequest(request, set_ ? &*set_ : nullptr, tracker_.submaps().size(), search);
+      const double ms = Ms(std::chrono::steady_clock::now() - t0);
+      path_ms_ += ms;
+      max_path_ms_ = std::max(max_path_ms_, ms);
+      paths_[StatusName(answer.status)] = paths_.value(StatusName(answer.status), 0) + 1;
+      if (answer.status != PathStatus::kFound) {
+        spdlog::info("frontiers: path request {}: {}", r->request_id(), answer.reason);
+      }
+      glocal_msgs::frontiers::GlobalPathResponse m;
+      m.header().stamp(transport::ToWire(now));
+      m.header().frame(glocal_msgs::common::FRAME_ODOMETRY);
+      m.header().seq(responses_++);
+      m.request_id(r->request_id());
+      m.status(ToWire(answer.status));
+      m.reason(answer.reason);
+      m.frontier_id(answer.frontier_id);
+      for (const AnchoredPoint& w : answer.path.waypoints) {
+        glocal_msgs::frontiers::AnchoredPoint a;
+        a.submap_id(w.submap_id);
+        a.position_M().x(w.p_M.x());
+        a.position_M().y(w.p_M.y());
+        a.position_M().z(w.p_M.z());
+        m.waypoints().push_back(a);
+      }
+      if (Status s = e_.responses->Write(m); !s.ok()) return s;
+    }
+    return Status::Ok();
+  }
+
+  static const char* StatusName(PathStatus status) {
+    switch (status) {
+      case PathStatus::kFound:
+        return "found";
+      case PathStatus::kNoFrontierLeft:
+        return "no_frontier_left";
+      case PathStatus::kUnreachable:
+        return "unreachable";
+      case PathStatus::kRejected:
+        return "rejected";
+    }
+    return "unknown";
   }
 
   void AddSubmap(const voxel::Submap& s) {
@@ -143,6 +247,10 @@ class FrontiersNode final : public transport::Node {
       return;
     }
     skeletons_.emplace(s.id, std::move(skeleton));
+    const SubmapClearance& clearance =
+        clearances_.emplace(s.id, SubmapClearance(esdf))
+            .first->second;
+    clearance_bytes_ += clearance.MemoryBytes();
   }
 
   Status Publish(const FrontierSet& set, SimTime stamp) {
@@ -181,8 +289,12 @@ class FrontiersNode final : public transport::Node {
   FrontierTracker tracker_;
   voxel::EsdfIntegrator esdf_;
   voxel::wire::MapMirror window_;
-  std::map<uint32_t, SkeletonGraph> skeletons_;     // for the path service
-  nlohmann::json last_ = nlohmann::json::object();  // the newest set's counts
+  std::map<uint32_t, SkeletonGraph> skeletons_;
+  std::map<uint32_t, SubmapClearance> clearances_;
+  std::optional<FrontierSet> set_;  // the newest, as published
+  nlohmann::json paths_ = nlohmann::json::object();  // answers by status
+  uint64_t responses_ = 0, clearance_bytes_ = 0;
+  double path_ms_ = 0.0, max_path_ms_ = 0.0;
   SimTime next_update_;
   uint64_t pose_version_ = 0;
   uint64_t updates_ = 0, published_ = 0, overwritten_ = 0, frontiers_hash_ = 0;
@@ -235,6 +347,21 @@ Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig
                                                                  topics::kFrontierSet, set_options);
   if (!frontiers.ok()) return Error{frontiers.reason()};
   e.frontiers = std::move(frontiers).value();
+  // Requests and answers: every one matters, small, copied (nothing to gain from zero-copy).
+  transport::SubscriberOptions<RequestType> request_options;
+  request_options.endpoint.profile = "glocal_stream_copy";
+  request_options.endpoint.depth = 16;
+  auto requests = transport::Subscriber<RequestType>::Create(
+      context.participant, topics::kGlobalPathRequest, request_options);
+  if (!requests.ok()) return Error{requests.reason()};
+  e.requests = std::move(requests).value();
+  transport::EndpointOptions response_options;
+  response_options.profile = "glocal_stream_copy";
+  response_options.depth = 16;
+  auto responses = transport::Publisher<ResponseType>::Create(
+      context.participant, topics::kGlobalPathResponse, response_options);
+  if (!responses.ok()) return Error{responses.reason()};
+  e.responses = std::move(responses).value();
   return std::unique_ptr<transport::Node>(std::make_unique<FrontiersNode>(config, std::move(e)));
 }
 

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "glocal/frontiers/frontier_tracker.h"
+#include "glocal/frontiers/path_search.h"
 #include "glocal/frontiers/skeleton.h"
 #include "glocal/transport/node.h"
 #include "glocal/voxel/esdf.h"
@@ -16,6 +17,8 @@ struct FrontiersConfig {
   // what the skeleton clears.
   voxel::EsdfConfig esdf{.max_distance_m = 3.0, .occupied_distance_m = 0.1, .conservative = true};
   SkeletonConfig skeleton;
+  // Path requests: the search over the skeletons (its radius at most the skeletons').
+  PathSearchConfig path;
   // The frontier set is brought up to date and published this often (simulated time).
   double update_period_s = 1.0;
 
@@ -24,6 +27,7 @@ struct FrontiersConfig {
     v("tracker", tracker, "the global frontier set");
     v("esdf", esdf, "each submap's ESDF, for its skeleton");
     v("skeleton", skeleton, "each submap's traversability skeleton");
+    v("path", path, "the global path search answering path requests");
     v("update_period_s", update_period_s, "the frontier set is updated and published this often");
   }
   void Validate(ConfigErrors& e) const;
@@ -32,8 +36,15 @@ struct FrontiersConfig {
 // Finished submaps (header + blocks), versioned submap poses and the sliding window's TSDF in;
 // every update_period_s the frontier set out, each frontier's centroid anchored to the lowest-id
 // submap owning its candidates, stamped with the pose version it used. An empty set after a
-// complete check means explored. Each submap's candidates, ESDF and skeleton are computed once on
-// arrival.
+// complete check means explored. Each submap's candidates, ESDF (kept as a one-byte clearance per
+// voxel) and skeleton are computed once on arrival.
+//
+// Path requests (GlobalPathRequest) are answered in the step that takes them, after that step's
+// frontier update, with a GlobalPathResponse of the same request_id: the shortest path over the
+// skeletons to the closest reachable frontier (frontier_id: its index in the newest published
+// set) or to a given point, waypoints anchored to submaps; PATH_NO_FRONTIER_LEFT when the newest
+// set is empty with submaps placed; PATH_UNREACHABLE with the search's reason; PATH_REJECTED for
+// a non-finite position.
 Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig& config,
                                                            transport::NodeContext& context);
 

@@ -1,0 +1,126 @@
+#pragma once
+
+// The frontier service's path requests (paper §"Global Planning", reference §8.2): the global
+// map as the path search sees it, and the answer to a request, without DDS.
+//
+// The global map here is the submaps, each through a compact copy of its conservative ESDF
+// (SubmapClearance, one byte per voxel) at its current pose. A ball is free when one submap
+// certifies it: the submap's conservative clearance at the ball's centre, read as in
+// voxel::IsSphereTraversable (clearance >= r + half a voxel diagonal), with unknown space an
+// obstacle; with one submap the answers are IsSegmentTraversable's. Each submap is locally consistent, so one submap's certificate holds up to that
+// submap's drift; the union over submaps is what lets a path run through space that no single
+// submap saw whole. A sight line is blocked where any submap has an occupied voxel. Path
+// execution re-checks every segment in the sliding window before flying it (issue 7).
+
+#include <cstdint>
+#include <map>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "glocal/common/transform.h"
+#include "glocal/frontiers/frontier_tracker.h"
+#include "glocal/frontiers/path_search.h"
+#include "glocal/voxel/grid.h"
+#include "glocal/voxel/spatial_index.h"
+#include "glocal/voxel/voxels.h"
+
+namespace glocal::frontiers {
+
+// A submap's conservative ESDF, one byte per voxel: unknown, occupied, or observed free with its
+// conservative distance as one of up to 254 levels. The levels are the distinct distances the
+// ESDF holds when there are few enough (the exact transform's distances are voxel_size * sqrt(k)
+// for integers k, clamped: 226 values at the default 0.2 m voxels and 3 m clamp), so the copy is
+// exact; otherwise evenly spaced levels up to the clamp, each distance rounded down to one (never
+// larger than the ESDF's). Blocks with only unknown voxels are not kept.
+class SubmapClearance {
+ public:
+  // The ESDF must have been computed with conservative distances (EsdfConfig::conservative).
+  explicit SubmapClearance(const voxel::EsdfLayer& esdf);
+
+  // Conservative clearance of the voxel (0 for unknown and occupied voxels, and outside the
+  // kept blocks).
+  double Clearance(const voxel::VoxelIndex& v) const;
+  bool Occupied(const voxel::VoxelIndex& v) const;
+
+  // Whether every distance is held exactly (the levels are the ESDF's own values).
+  bool exact() const { return exact_; }
+  const voxel::Grid& grid() const { return grid_; }
+  size_t num_blocks() const { return codes_.size(); }
+  size_t MemoryBytes() const;
+
+ private:
+  static constexpr uint8_t kUnknown = 0;
+  static constexpr uint8_t kOccupied = 1;
+  static constexpr uint8_t kFree = 2;  // kFree + i: free with clearance levels_[i]
+  static constexpr size_t kMaxLevels = 256 - kFree;
+  uint8_t Code(const voxel::VoxelIndex& v) const;
+
+  voxel::Grid grid_;
+  std::vector<float> levels_;  // ascending
+  bool exact_ = true;
+  std::unordered_map<voxel::BlockIndex, std::vector<uint8_t>, voxel::IndexHash> codes_;
+};
+
+// The submaps' clearances at their poses, as the path search's view of the global map.
+// Segments are sampled as voxel::IsSegmentTraversable samples them (spacing at most half a
+// voxel, both ends included, each sample's ball inflated by half the spacing). The maps, the
+// poses and the index are referenced and must outlive the view; a submap the index lists
+// without a clearance or a pose is skipped.
+class SubmapsView final : public TraversabilityView {
+ public:
+  SubmapsView(const std::map<uint32_t, SubmapClearance>& clearances,
+              const std::map<uint32_t, Pose4Dof>& poses, const voxel::SpatialIndex& index,
+              const voxel::Grid& grid);
+
+  bool SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                          double radius_m) const override;
+  bool Visible(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const override;
+
+  // The largest clearance any submap certifies at p_O (0 where none observed it free).
+  double ClearanceAt(const Eigen::Vector3d& p_O) const;
+
+ private:
+  struct Listed {
+    const SubmapClearance* clearance;
+    Transform T_M_O;
+  };
+  // The submaps the index lists at p_O, cached per index cell along a segment.
+  const std::vector<Listed>& SubmapsAt(const Eigen::Vector3d& p_O) const;
+  // Sampling intervals of the segment a-b: spacing at most half a voxel.
+  int32_t Intervals(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const;
+
+  const std::map<uint32_t, SubmapClearance>& clearances_;
+  const std::map<uint32_t, Pose4Dof>& poses_;
+  const voxel::SpatialIndex& index_;
+  voxel::Grid grid_;
+  mutable std::unordered_map<voxel::CellIndex, std::vector<Listed>, voxel::IndexHash> cells_;
+};
+
+// A path request (GlobalPathRequest without the wire).
+struct PathRequest {
+  Eigen::Vector3d start_O = Eigen::Vector3d::Zero();
+  bool to_closest_frontier = true;
+  Eigen::Vector3d goal_O = Eigen::Vector3d::Zero();  // when not to_closest_frontier
+};
+
+enum class PathStatus { kFound, kNoFrontierLeft, kUnreachable, kRejected };
+
+struct PathAnswer {
+  PathStatus status = PathStatus::kRejected;
+  std::string reason;        // why, unless found
+  uint32_t frontier_id = 0;  // to_closest_frontier: the cluster's index in the frontier set
+  GlobalPath path;           // when found
+  PathSearchStats stats;
+};
+
+// Answers a request with the newest frontier set (`frontiers` null: none computed yet) and the
+// search over the current submaps. "No frontier left" is said only for a set that was checked
+// with at least one submap placed (`submaps` > 0); a non-finite position is rejected.
+PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* frontiers,
+                             size_t submaps, const PathSearch& search);
+
+}  // namespace glocal::frontiers

@@ -1,0 +1,190 @@
+#include "glocal/frontiers/path_service.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "glocal/common/result.h"
+#include "glocal/voxel/queries.h"
+
+namespace glocal::frontiers {
+
+SubmapClearance::SubmapClearance(const voxel::EsdfLayer& esdf) : grid_(esdf.config()) {
+  const int32_t voxels = grid_.voxels_per_block();
+  const std::vector<voxel::BlockIndex> blocks = esdf.SortedBlocks();
+  for (const voxel::BlockIndex& b : blocks) {
+    const voxel::EsdfBlock& block = *esdf.Find(b);
+    for (int32_t i = 0; i < voxels; ++i) {
+      if (block.at(i).state == voxel::VoxelState::kFree) {
+        levels_.push_back(block.at(i).conservative_distance_m);
+      }
+    }
+  }
+  std::sort(levels_.begin(), levels_.end());
+  levels_.erase(std::unique(levels_.begin(), levels_.end()), levels_.end());
+  if (levels_.size() > kMaxLevels) {
+    // Evenly spaced from 0 to the largest distance, which stays exact.
+    const float top = levels_.back();
+    exact_ = false;
+    levels_.resize(kMaxLevels);
+    for (size_t i = 0; i < kMaxLevels; ++i) {
+      levels_[i] = top * static_cast<float>(i) / static_cast<float>(kMaxLevels - 1);
+    }
+    levels_.back() = top;
+  }
+  for (const voxel::BlockIndex& b : blocks) {
+    const voxel::EsdfBlock& block = *esdf.Find(b);
+    std::vector<uint8_t> codes(voxels, kUnknown);
+    bool any = false;
+    for (int32_t i = 0; i < voxels; ++i) {
+      const voxel::EsdfVoxel& v = block.at(i);
+      if (v.state == voxel::VoxelState::kUnknown) continue;
+      any = true;
+      if (v.state == voxel::VoxelState::kOccupied) {
+        codes[i] = kOccupied;
+        continue;
+      }
+      // The largest level at or below the distance (the distance itself when exact).
+      const auto above =
+          std::upper_bound(levels_.begin(), levels_.end(), v.conservative_distance_m);
+      const size_t level = above == levels_.begin() ? 0 : (above - levels_.begin()) - 1;
+      codes[i] = static_cast<uint8_t>(kFree + level);
+    }
+    if (any) codes_.emplace(b, std::move(codes));
+  }
+}
+
+uint8_t SubmapClearance::Code(const voxel::VoxelIndex& v) const {
+  const auto it = codes_.find(grid_.BlockOf(v));
+  if (it == codes_.end()) return kUnknown;
+  return it->second[grid_.Linear(grid_.LocalOf(v))];
+}
+
+double SubmapClearance::Clearance(const voxel::VoxelIndex& v) const {
+  const uint8_t code = Code(v);
+  return code >= kFree ? static_cast<double>(levels_[code - kFree]) : 0.0;
+}
+
+bool SubmapClearance::Occupied(const voxel::VoxelIndex& v) const { return Code(v) == kOccupied; }
+
+size_t SubmapClearance::MemoryBytes() const {
+  return codes_.size() * (static_cast<size_t>(grid_.voxels_per_block()) + sizeof(voxel::BlockIndex)) +
+         levels_.size() * sizeof(float);
+}
+
+SubmapsView::SubmapsView(const std::map<uint32_t, SubmapClearance>& clearances,
+                         const std::map<uint32_t, Pose4Dof>& poses,
+                         const voxel::SpatialIndex& index, const voxel::Grid& grid)
+    : clearances_(clearances), poses_(poses), index_(index), grid_(grid) {}
+
+const std::vector<SubmapsView::Listed>& SubmapsView::SubmapsAt(const Eigen::Vector3d& p_O) const {
+  const voxel::CellIndex cell = index_.CellOf(p_O);
+  const auto cached = cells_.find(cell);
+  if (cached != cells_.end()) return cached->second;
+  std::vector<Listed> listed;
+  for (uint32_t id : index_.SubmapsAt(p_O)) {
+    const auto clearance = clearances_.find(id);
+    const auto pose = poses_.find(id);
+    if (clearance == clearances_.end() || pose == poses_.end()) continue;
+    listed.push_back({&clearance->second, pose->second.ToTransform().inverse()});
+  }
+  return cells_.emplace(cell, std::move(listed)).first->second;
+}
+
+double SubmapsView::ClearanceAt(const Eigen::Vector3d& p_O) const {
+  double best = 0.0;
+  for (const Listed& s : SubmapsAt(p_O)) {
+    best = std::max(best, s.clearance->Clearance(grid_.VoxelOf(s.T_M_O * p_O)));
+  }
+  return best;
+}
+
+int32_t SubmapsView::Intervals(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const {
+  const double length = (b_O - a_O).norm();
+  return std::max<int32_t>(1,
+                           static_cast<int32_t>(std::ceil(length / (0.5 * grid_.voxel_size()))));
+}
+
+bool SubmapsView::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                     double radius_m) const {
+  if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m)) return false;
+  const int32_t intervals = Intervals(a_O, b_O);
+  // As voxel::IsSegmentTraversable, to the bit: each sample's ball inflated by half the
+  // spacing, judged on the voxel containing its centre with the half diagonal added.
+  const double inflated = radius_m + 0.5 * (b_O - a_O).norm() / intervals;
+  const double needed = inflated + voxel::HalfDiagonal(grid_);
+  for (int32_t i = 0; i <= intervals; ++i) {
+    const Eigen::Vector3d p = a_O + (b_O - a_O) * (static_cast<double>(i) / intervals);
+    if (ClearanceAt(p) < needed) return false;
+  }
+  return true;
+}
+
+bool SubmapsView::Visible(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const {
+  if (!a_O.allFinite() || !b_O.allFinite()) return false;
+  const int32_t intervals = Intervals(a_O, b_O);
+  for (int32_t i = 0; i <= intervals; ++i) {
+    const Eigen::Vector3d p = a_O + (b_O - a_O) * (static_cast<double>(i) / intervals);
+    for (const Listed& s : SubmapsAt(p)) {
+      if (s.clearance->Occupied(grid_.VoxelOf(s.T_M_O * p))) return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+
+PathAnswer FromSearch(PathSearchResult result) {
+  PathAnswer answer;
+  answer.stats = result.stats;
+  if (result.ok()) {
+    answer.status = PathStatus::kFound;
+    answer.path = std::move(*result.path);
+    return answer;
+  }
+  answer.status = PathStatus::kUnreachable;
+  answer.reason = std::move(result.reason);
+  return answer;
+}
+
+PathAnswer Rejected(std::string reason) {
+  PathAnswer answer;
+  answer.status = PathStatus::kRejected;
+  answer.reason = std::move(reason);
+  return answer;
+}
+
+}  // namespace
+
+PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* frontiers,
+                             size_t submaps, const PathSearch& search) {
+  if (!request.start_O.allFinite()) return Rejected("the start is not finite");
+  if (!request.to_closest_frontier) {
+    if (!request.goal_O.allFinite()) return Rejected("the goal is not finite");
+    const GoalRegion goal{.id = 0, .points_O = std::span(&request.goal_O, 1)};
+    return FromSearch(search.FindPath(request.start_O, goal));
+  }
+  if (frontiers == nullptr || submaps == 0) {
+    PathAnswer answer;
+    answer.status = PathStatus::kUnreachable;
+    answer.reason = frontiers == nullptr ? "no frontier set computed yet"
+                                         : "no submap yet: the frontiers are not known";
+    return answer;
+  }
+  if (frontiers->explored()) {
+    PathAnswer answer;
+    answer.status = PathStatus::kNoFrontierLeft;
+    answer.reason = "no frontier left: explored";
+    return answer;
+  }
+  std::vector<GoalRegion> goals;
+  goals.reserve(frontiers->clusters.size());
+  for (size_t i = 0; i < frontiers->clusters.size(); ++i) {
+    goals.push_back({.id = static_cast<uint32_t>(i), .points_O = frontiers->clusters[i].points_O});
+  }
+  PathAnswer answer = FromSearch(search.FindClosestGoal(request.start_O, goals));
+  if (answer.status == PathStatus::kFound) answer.frontier_id = answer.path.goal_id;
+  return answer;
+}
+
+}  // namespace glocal::frontiers
