@@ -1,0 +1,47 @@
+#pragma once
+
+// The map as the exploration planner needs it (issue 7, reference §5), in core types. The node
+// implements it over its mirrors of the sliding window (TSDF + ESDF) and of the local area
+// (LayerMapQuery); unit tests use fakes.
+//
+// Collision checks trust the sliding window only: it is drift-free around the robot, while the
+// submaps and the local area may be misaligned by drift. A ball is traversable when the window
+// observed the voxel containing its centre and that voxel's ESDF distance (unknown space counted
+// as free) is at least the radius plus half the voxel diagonal, as voxel::IsSphereTraversable
+// judges it; where the window has not observed the centre, only inside the clearing sphere
+// around the robot (the lidar's blind zone: reference §5, clearing radius 1.1 m). Segments are
+// sampled as voxel::IsSegmentTraversable samples them.
+//
+// Gains look at the window first and the local area where the window has not observed a voxel.
+
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "glocal/voxel/grid.h"
+#include "glocal/voxel/voxels.h"
+
+namespace glocal::planning {
+
+class MapQuery {
+ public:
+  virtual ~MapQuery() = default;
+
+  // The voxel grid of the window (gains count voxels of this grid).
+  virtual const voxel::Grid& grid() const = 0;
+
+  // A ball of radius_m at p_O is free of every obstacle the window knows (see above).
+  virtual bool SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const = 0;
+  // A ball of radius_m can move along the segment from a_O to b_O.
+  virtual bool SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                  double radius_m) const = 0;
+  // The window's ESDF distance at p_O (unknown space counted as free), or nullopt where the
+  // window has not observed the voxel of p_O.
+  virtual std::optional<double> WindowDistance(const Eigen::Vector3d& p_O) const = 0;
+
+  // What a sensor would find at the voxel (in the window's grid, odometry frame): the window's
+  // state where it observed it, else the local area's (kUnknown where neither did).
+  virtual voxel::VoxelState GainState(const voxel::VoxelIndex& v_O) const = 0;
+};
+
+}  // namespace glocal::planning

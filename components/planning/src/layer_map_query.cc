@@ -1,0 +1,67 @@
+#include "glocal/planning/layer_map_query.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+#include "glocal/common/result.h"
+#include "glocal/voxel/queries.h"
+
+namespace glocal::planning {
+
+LayerMapQuery::LayerMapQuery(const voxel::EsdfLayer& window_esdf, LocalAreaState local_area)
+    : window_(window_esdf), local_area_(std::move(local_area)) {}
+
+void LayerMapQuery::SetClearingSphere(const Eigen::Vector3d& centre_O, double radius_m) {
+  if (!centre_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
+    Die("map query: the clearing sphere must be finite with a radius >= 0");
+  }
+  clearing_centre_ = centre_O;
+  clearing_radius_ = radius_m;
+}
+
+std::optional<double> LayerMapQuery::WindowDistance(const Eigen::Vector3d& p_O) const {
+  if (!p_O.allFinite()) return std::nullopt;
+  const voxel::EsdfVoxel* v = window_.FindVoxel(window_.grid().VoxelOf(p_O));
+  if (v == nullptr || v->state == voxel::VoxelState::kUnknown) return std::nullopt;
+  return static_cast<double>(v->distance_m);
+}
+
+bool LayerMapQuery::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
+  if (!p_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) return false;
+  const voxel::EsdfVoxel* v = window_.FindVoxel(window_.grid().VoxelOf(p_O));
+  if (v == nullptr || v->state == voxel::VoxelState::kUnknown) {
+    return clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
+  }
+  return static_cast<double>(v->distance_m) >= radius_m + voxel::HalfDiagonal(window_.grid());
+}
+
+bool LayerMapQuery::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                       double radius_m) const {
+  if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
+    return false;
+  }
+  // As voxel::IsSegmentTraversable: spacing at most half a voxel, both ends included, each
+  // sample's ball inflated by half the spacing.
+  const double length = (b_O - a_O).norm();
+  if (length == 0.0) return SphereTraversable(a_O, radius_m);
+  const int64_t intervals =
+      static_cast<int64_t>(std::ceil(length / (0.5 * window_.grid().voxel_size())));
+  const double n = static_cast<double>(intervals);
+  const double inflated = radius_m + 0.5 * length / n;
+  for (int64_t i = 0; i <= intervals; ++i) {
+    if (!SphereTraversable(a_O + (b_O - a_O) * (static_cast<double>(i) / n), inflated)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+voxel::VoxelState LayerMapQuery::GainState(const voxel::VoxelIndex& v_O) const {
+  const voxel::EsdfVoxel* v = window_.FindVoxel(v_O);
+  if (v != nullptr && v->state != voxel::VoxelState::kUnknown) return v->state;
+  return local_area_ ? local_area_(v_O) : voxel::VoxelState::kUnknown;
+}
+
+}  // namespace glocal::planning

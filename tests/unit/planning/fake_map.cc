@@ -1,0 +1,68 @@
+#include "fake_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace glocal::planning::test {
+
+FakeMap::FakeMap() : grid_(voxel::LayerConfig{}) {}
+
+void FakeMap::AddObstacle(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  obstacles_.emplace_back(lo, hi);
+}
+
+void FakeMap::AddObserved(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  observed_.emplace_back(lo, hi);
+}
+
+void FakeMap::SetClearingSphere(const Eigen::Vector3d& centre, double radius) {
+  clearing_centre_ = centre;
+  clearing_radius_ = radius;
+}
+
+bool FakeMap::Observed(const Eigen::Vector3d& p) const {
+  return std::any_of(observed_.begin(), observed_.end(),
+                     [&](const Eigen::AlignedBox3d& b) { return b.contains(p); });
+}
+
+double FakeMap::DistanceToObstacles(const Eigen::Vector3d& p) const {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Eigen::AlignedBox3d& b : obstacles_) d = std::min(d, b.exteriorDistance(p));
+  return d;
+}
+
+bool FakeMap::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
+  if (!p_O.allFinite()) return false;
+  if (!Observed(p_O)) {
+    return clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
+  }
+  return DistanceToObstacles(p_O) >= radius_m;
+}
+
+bool FakeMap::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                 double radius_m) const {
+  ++segment_checks;
+  const int n = std::max(1, static_cast<int>(std::ceil((b_O - a_O).norm() / 0.01)));
+  for (int i = 0; i <= n; ++i) {
+    if (!SphereTraversable(a_O + (b_O - a_O) * (static_cast<double>(i) / n), radius_m)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::optional<double> FakeMap::WindowDistance(const Eigen::Vector3d& p_O) const {
+  if (!Observed(p_O)) return std::nullopt;
+  return DistanceToObstacles(p_O);
+}
+
+voxel::VoxelState FakeMap::GainState(const voxel::VoxelIndex& v_O) const {
+  const Eigen::Vector3d c = grid_.Center(v_O);
+  if (!Observed(c)) return voxel::VoxelState::kUnknown;
+  const bool occupied = std::any_of(obstacles_.begin(), obstacles_.end(),
+                                    [&](const Eigen::AlignedBox3d& b) { return b.contains(c); });
+  return occupied ? voxel::VoxelState::kOccupied : voxel::VoxelState::kFree;
+}
+
+}  // namespace glocal::planning::test
