@@ -28,34 +28,49 @@ std::optional<double> LayerMapQuery::WindowDistance(const Eigen::Vector3d& p_O) 
   return static_cast<double>(v->distance_m);
 }
 
-bool LayerMapQuery::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
+bool LayerMapQuery::Sphere(const Eigen::Vector3d& p_O, double radius_m, bool optimistic) const {
   if (!p_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) return false;
   const voxel::EsdfVoxel* v = window_.FindVoxel(window_.grid().VoxelOf(p_O));
   if (v == nullptr || v->state == voxel::VoxelState::kUnknown) {
-    return clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
+    return optimistic || (clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_);
   }
   return static_cast<double>(v->distance_m) >= radius_m + voxel::HalfDiagonal(window_.grid());
 }
 
-bool LayerMapQuery::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
-                                       double radius_m) const {
+bool LayerMapQuery::Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                            double radius_m, bool optimistic) const {
   if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
     return false;
   }
   // As voxel::IsSegmentTraversable: spacing at most half a voxel, both ends included, each
   // sample's ball inflated by half the spacing.
   const double length = (b_O - a_O).norm();
-  if (length == 0.0) return SphereTraversable(a_O, radius_m);
+  if (length == 0.0) return Sphere(a_O, radius_m, optimistic);
   const int64_t intervals =
       static_cast<int64_t>(std::ceil(length / (0.5 * window_.grid().voxel_size())));
   const double n = static_cast<double>(intervals);
   const double inflated = radius_m + 0.5 * length / n;
   for (int64_t i = 0; i <= intervals; ++i) {
-    if (!SphereTraversable(a_O + (b_O - a_O) * (static_cast<double>(i) / n), inflated)) {
+    if (!Sphere(a_O + (b_O - a_O) * (static_cast<double>(i) / n), inflated, optimistic)) {
       return false;
     }
   }
   return true;
+}
+
+bool LayerMapQuery::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
+  return Sphere(p_O, radius_m, false);
+}
+
+bool LayerMapQuery::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                       double radius_m) const {
+  return Segment(a_O, b_O, radius_m, false);
+}
+
+bool LayerMapQuery::SegmentTraversableOptimistic(const Eigen::Vector3d& a_O,
+                                                 const Eigen::Vector3d& b_O,
+                                                 double radius_m) const {
+  return Segment(a_O, b_O, radius_m, true);
 }
 
 voxel::VoxelState LayerMapQuery::GainState(const voxel::VoxelIndex& v_O) const {

@@ -32,24 +32,36 @@ double FakeMap::DistanceToObstacles(const Eigen::Vector3d& p) const {
   return d;
 }
 
-bool FakeMap::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
-  if (!p_O.allFinite()) return false;
-  if (!Observed(p_O)) {
-    return clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
+bool FakeMap::Sphere(const Eigen::Vector3d& p, double radius, bool optimistic) const {
+  if (!p.allFinite()) return false;
+  if (!Observed(p)) {
+    return optimistic || (clearing_centre_ && (p - *clearing_centre_).norm() <= clearing_radius_);
   }
-  return DistanceToObstacles(p_O) >= radius_m;
+  return DistanceToObstacles(p) >= radius;
+}
+
+bool FakeMap::Segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                      bool optimistic) const {
+  ++segment_checks;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
+  for (int i = 0; i <= n; ++i) {
+    if (!Sphere(a + (b - a) * (static_cast<double>(i) / n), radius, optimistic)) return false;
+  }
+  return true;
+}
+
+bool FakeMap::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
+  return Sphere(p_O, radius_m, false);
 }
 
 bool FakeMap::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                  double radius_m) const {
-  ++segment_checks;
-  const int n = std::max(1, static_cast<int>(std::ceil((b_O - a_O).norm() / 0.01)));
-  for (int i = 0; i <= n; ++i) {
-    if (!SphereTraversable(a_O + (b_O - a_O) * (static_cast<double>(i) / n), radius_m)) {
-      return false;
-    }
-  }
-  return true;
+  return Segment(a_O, b_O, radius_m, false);
+}
+
+bool FakeMap::SegmentTraversableOptimistic(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                           double radius_m) const {
+  return Segment(a_O, b_O, radius_m, true);
 }
 
 std::optional<double> FakeMap::WindowDistance(const Eigen::Vector3d& p_O) const {

@@ -1,0 +1,69 @@
+#include "glocal/planning/path_follower.h"
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "glocal/common/result.h"
+
+namespace glocal::planning {
+
+void PathFollowerConfig::Validate(ConfigErrors& e) const {
+  e.Check(std::isfinite(robot_radius_m) && robot_radius_m >= 0.0, "robot_radius_m",
+          robot_radius_m, "must be finite and >= 0");
+  e.Check(std::isfinite(arrival_radius_m) && arrival_radius_m > 0.0, "arrival_radius_m",
+          arrival_radius_m, "must be finite and > 0");
+}
+
+PathFollower::PathFollower(const PathFollowerConfig& config, std::vector<PathWaypoint> waypoints)
+    : config_(config), waypoints_(std::move(waypoints)) {
+  const ConfigErrors errors = ValidateConfig(config_, "path_follower");
+  if (!errors.ok()) Die("invalid PathFollowerConfig:\n" + errors.ToString());
+}
+
+FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
+                                    const std::map<uint32_t, Pose4Dof>& submap_poses,
+                                    const MapQuery& map) {
+  std::vector<Eigen::Vector3d> points_O;
+  points_O.reserve(waypoints_.size());
+  for (const PathWaypoint& w : waypoints_) {
+    if (!w.submap_id) {
+      points_O.push_back(w.p);
+      continue;
+    }
+    const auto pose = submap_poses.find(*w.submap_id);
+    if (pose == submap_poses.end()) {
+      return {.state = FollowState::kLost,
+              .target_O = robot_O,
+              .reason = "waypoint submap " + std::to_string(*w.submap_id) + " has no pose"};
+    }
+    points_O.push_back(pose->second * w.p);
+  }
+  size_t first = 0;
+  while (first < points_O.size() && (points_O[first] - robot_O).norm() <= config_.arrival_radius_m) {
+    ++first;
+  }
+  if (first == points_O.size()) {
+    waypoints_.clear();
+    return {.state = FollowState::kArrived, .target_O = robot_O, .reason = ""};
+  }
+  // Shortening: the farthest waypoint reachable through known free space.
+  size_t target = first;
+  for (size_t j = points_O.size(); j-- > first + 1;) {
+    if (map.SegmentTraversable(robot_O, points_O[j], config_.robot_radius_m)) {
+      target = j;
+      break;
+    }
+  }
+  skipped_ += target - first;
+  waypoints_.erase(waypoints_.begin(), waypoints_.begin() + static_cast<std::ptrdiff_t>(target));
+  if (target == first &&
+      !map.SegmentTraversableOptimistic(robot_O, points_O[target], config_.robot_radius_m)) {
+    return {.state = FollowState::kBlocked,
+            .target_O = points_O[target],
+            .reason = "the window sees an obstacle on the way to the next waypoint"};
+  }
+  return {.state = FollowState::kFlying, .target_O = points_O[target], .reason = ""};
+}
+
+}  // namespace glocal::planning
