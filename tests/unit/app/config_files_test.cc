@@ -114,6 +114,38 @@ components:
   }
 }
 
+TEST(Mission, FrontierServiceRadiiMustFitItsSkeletonsAndEsdf) {
+  const auto file = WriteMission("frontiers_radii.yaml", R"(
+name: radii
+processes:
+  - component: frontiers
+components:
+  frontiers:
+    skeleton: {robot_radius_m: 1.1}
+    path: {robot_radius_m: 1.4}
+    esdf: {max_distance_m: 1.5}
+)");
+  Result<Mission> mission = LoadMission(file, {});
+  ASSERT_FALSE(mission.ok());
+  const std::string& r = mission.reason();
+  for (const char* expected :
+       {"components.frontiers.path.robot_radius_m", "components.frontiers.esdf.max_distance_m"}) {
+    EXPECT_NE(r.find(expected), std::string::npos) << "missing " << expected << " in:\n" << r;
+  }
+  // With skeletons of the path's radius (the tunnels: 1.4 m) and the default 3 m clamp it loads.
+  const auto good = WriteMission("frontiers_tunnels.yaml", R"(
+name: radii
+processes:
+  - component: frontiers
+components:
+  frontiers:
+    skeleton: {robot_radius_m: 1.4}
+    path: {robot_radius_m: 1.4}
+)");
+  Result<Mission> loaded = LoadMission(good, {});
+  EXPECT_TRUE(loaded.ok()) << loaded.reason();
+}
+
 TEST(Mission, OverridesApplyAndDefaultsFill) {
   const auto file = kConfig / "missions" / "relay_chain.yaml";
   Result<Mission> mission = LoadMission(
