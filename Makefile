@@ -29,9 +29,9 @@ test: build
 demo: deps
 	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DGLOCAL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
 	cmake --build $(RELEASE_BUILD) -j$(JOBS)
-	@echo "glocal demo: the paper's maze at $(DEMO_DRIFT) drift. The exploration planner has not"
-	@echo "landed yet: the route stand-in flies the generator's route in the drifting odometry frame"
-	@echo "(so it may graze a wall), and the evaluator scores coverage and drift against ground truth."
+	@echo "glocal demo: the paper's maze at $(DEMO_DRIFT) drift, explored autonomously (every component"
+	@echo "a separate process, lockstep); the run ends when no reachable frontier is left, and the"
+	@echo "evaluator scores coverage, collisions and drift against ground truth (run folder below)."
 	$(RELEASE_BUILD)/apps/glocal run $(DEMO_MISSION) --drift $(DEMO_DRIFT) --seed $(DEMO_SEED)
 
 # docker/compose.yaml is generated from the demo mission; a test checks it is up to date.

@@ -50,6 +50,21 @@ services:
     network_mode: "service:sensing"
     depends_on:
       - sensing
+  frontiers:
+    image: ${GLOCAL_IMAGE:-glocal:latest}
+    command: ["glocal_frontiers", "--config", "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}", "--run-dir", "/run/glocal"]
+    environment:
+      GLOCAL_DDS_DOMAIN: ${GLOCAL_DDS_DOMAIN:-0}
+      GLOCAL_CONFIG_DIR: /opt/glocal/share/glocal/config
+    volumes:
+      - ${GLOCAL_RUN_DIR:-./run}:/run/glocal
+    stop_signal: SIGINT
+    stop_grace_period: 15s
+    restart: "no"
+    ipc: "service:sensing"
+    network_mode: "service:sensing"
+    depends_on:
+      - sensing
   planning:
     image: ${GLOCAL_IMAGE:-glocal:latest}
     command: ["glocal_planning", "--config", "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}", "--run-dir", "/run/glocal"]

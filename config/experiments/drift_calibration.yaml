@@ -1,4 +1,5 @@
-# Drift calibration: 40 seeds x 4 drift levels of a route flight through the maze at 1 m/s, long
+# Drift calibration: 40 seeds x 4 drift levels of a route flight (the route stand-in planner,
+# so every run flies the same path) through the maze at 1 m/s, long
 # enough to pass 100 m (after about 103.5 s). 40 seeds rather than 10: the yaw error at 100 m is
 # the end of a random walk (half-normal, std/mean 0.75), so a 10-seed mean scatters by about
 # +-24 % around its expectation, as much as the tolerance (config/drift/README.md). The drift per 100 m is the pose error
@@ -13,6 +14,7 @@ seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20,
         21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40]
 set:
   - clock.duration_s=120
+  - components.planning.planner=route
   - components.sensing.end_run_on_collision=false
   - components.planning.end_run_when_done=false
 metrics: [drift_position_m_per_100m, drift_yaw_deg_per_100m, distance_m, collisions]

@@ -1,7 +1,7 @@
-# The paper's Maze scenario. Until the exploration planner lands, `planner: route` flies the
-# generator's collision-free route through every corridor, in the odometry frame.
+# The paper's Maze scenario: autonomous exploration (local planning in the sliding window,
+# global paths to the closest reachable frontier) until no reachable frontier is left.
 name: maze
-description: the paper's 40 x 40 x 3 m maze (route flight until the exploration planner exists)
+description: the paper's 40 x 40 x 3 m maze, explored autonomously
 seed: 1
 drift: moderate
 world: ../worlds/maze.yaml
@@ -14,8 +14,9 @@ processes:
   - component: sliding_window
   - component: submaps
     on_exit: restart  # resumes from its persisted submaps and pose graph
+  - component: frontiers
   - component: planning
   - component: evaluation
 components:
   planning:
-    planner: route
+    planner: explore

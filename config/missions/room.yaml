@@ -1,21 +1,22 @@
-# The small room with the route stand-in planner: a fast end-to-end check of simulator,
-# planner interface and evaluation.
+# The small room, explored autonomously: the fast end-to-end check of the whole closed loop
+# (the system test runs it).
 name: room
-description: route flight around the pillar of a small room (simulator + evaluation check)
+description: autonomous exploration of a small room with a pillar (closed-loop check)
 seed: 1
 drift: none
 world: ../worlds/room.yaml
 clock:
   mode: lockstep
   step_period_s: 0.1
-  duration_s: 60.0
+  duration_s: 180.0
 processes:
   - component: sensing
   - component: sliding_window
   - component: submaps
     on_exit: restart  # resumes from its persisted submaps and pose graph
+  - component: frontiers
   - component: planning
   - component: evaluation
 components:
   planning:
-    planner: route
+    planner: explore

@@ -1,7 +1,8 @@
-# The paper's Tunnels scenario, with place recognition at the central junction. Until the
-# exploration planner lands, `planner: route` flies the generator's route through every tube.
+# The paper's Tunnels scenario, with place recognition at the central junction, explored
+# autonomously with the paper's tunnels radii (local 1.5 m, global 1.4 m, path following 1.3 m),
+# frontier clusters of at least 200 voxels and 25 m of backtracking (reference §13).
 name: tunnels
-description: the paper's 123 x 106 x 10 m tunnel network (route flight until the exploration planner exists)
+description: the paper's 123 x 106 x 10 m tunnel network, explored autonomously
 seed: 1
 drift: moderate
 world: ../worlds/tunnels.yaml
@@ -14,9 +15,21 @@ processes:
   - component: sliding_window
   - component: submaps
     on_exit: restart  # resumes from its persisted submaps and pose graph
+  - component: frontiers
   - component: planning
   - component: evaluation
 components:
+  frontiers:
+    tracker: {min_cluster_voxels: 200}
+    skeleton: {robot_radius_m: 1.4}
+    path: {robot_radius_m: 1.4, max_start_vertices: 5, linking_max_links: 40}
+  planning:
+    planner: explore
+    explore:
+      local: {robot_radius_m: 1.5, sampling_range_m: 9.0}
+      follower: {robot_radius_m: 1.3}
+      guard_radius_m: 1.3
+      backtrack_distance_m: 25.0
   sensing:
     place_recognition:
       information_diag: [200.0, 200.0, 200.0, 100.0]  # the paper's tunnels loop-closure weights

@@ -142,7 +142,8 @@ PathAnswer FromSearch(PathSearchResult result) {
     answer.path = std::move(*result.path);
     return answer;
   }
-  answer.status = PathStatus::kUnreachable;
+  answer.status = result.failure == PathFailure::kNoStartVertex ? PathStatus::kNoStart
+                                                                : PathStatus::kUnreachable;
   answer.reason = std::move(result.reason);
   return answer;
 }

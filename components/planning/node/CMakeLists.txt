@@ -1,4 +1,4 @@
-add_library(glocal_planning_node src/planning_node.cc)
+add_library(glocal_planning_node src/planning_node.cc src/explore_node.cc)
 target_include_directories(glocal_planning_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(glocal_planning_node PUBLIC glocal_planning glocal_transport)
+target_link_libraries(glocal_planning_node PUBLIC glocal_planning glocal_voxel_wire glocal_transport)
 glocal_target_options(glocal_planning_node)

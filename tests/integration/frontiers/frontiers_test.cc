@@ -166,14 +166,14 @@ TEST(FrontiersRun, PathRequestsAreAnsweredWhileTheMazeIsExplored) {
   EXPECT_EQ(answers.at(2).status(), msgs::PATH_REJECTED);
   EXPECT_EQ(answers.at(2).reason(), "the start is not finite");
   EXPECT_TRUE(answers.at(2).waypoints().empty());
-  EXPECT_EQ(answers.at(3).status(), msgs::PATH_UNREACHABLE);
+  EXPECT_EQ(answers.at(3).status(), msgs::PATH_NO_START);
   EXPECT_FALSE(answers.at(3).reason().empty());
 
   const nlohmann::json node = ReadJson(out / "components" / "frontiers.json")["node"];
   ASSERT_TRUE(node.is_object());
   EXPECT_EQ(node["paths"]["found"], 1) << node["paths"].dump();
   EXPECT_EQ(node["paths"]["rejected"], 1);
-  EXPECT_EQ(node["paths"]["unreachable"], 1);
+  EXPECT_EQ(node["paths"]["no_start"], 1);
   EXPECT_GT(node["clearance_bytes"].get<int64_t>(), 0);
 }
 

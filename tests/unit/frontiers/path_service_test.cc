@@ -94,7 +94,9 @@ TEST(SubmapClearance, ManyDistinctDistancesAreRoundedDown) {
   for (const auto& [esdf_m, ours] : pairs) {
     above += ours > esdf_m;
     too_low += ours <= esdf_m - largest / 253.0 - 1e-6;
-    if (esdf_m == largest) EXPECT_EQ(ours, largest);
+    if (esdf_m == largest) {
+      EXPECT_EQ(ours, largest);
+    }
   }
   EXPECT_EQ(above, 0u);
   EXPECT_EQ(too_low, 0u);
@@ -295,11 +297,17 @@ TEST(AnswerPathRequest, SaysWhyWhenThereIsNoPath) {
   // Checked with submaps and empty: explored.
   a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}}, &empty, 1, line.search);
   EXPECT_EQ(a.status, PathStatus::kNoFrontierLeft);
-  // Far from every vertex: the search's reason.
+  // Far from every vertex: no start, with the search's reason.
   a = AnswerPathRequest({.start_O = {40.0, 1.5, 1.5}}, &set, 1, line.search);
-  EXPECT_EQ(a.status, PathStatus::kUnreachable);
+  EXPECT_EQ(a.status, PathStatus::kNoStart);
   EXPECT_FALSE(a.reason.empty());
   EXPECT_TRUE(a.path.waypoints.empty());
+  // A frontier farther than the reach distance from every vertex: unreachable.
+  FrontierSet far;
+  far.clusters.push_back(Cluster({{5.0, 20.0, 1.5}}));
+  a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}}, &far, 1, line.search);
+  EXPECT_EQ(a.status, PathStatus::kUnreachable);
+  EXPECT_FALSE(a.reason.empty());
 }
 
 }  // namespace

@@ -88,6 +88,8 @@ uint8_t ToWire(PathStatus status) {
       return glocal_msgs::frontiers::PATH_NO_FRONTIER_LEFT;
     case PathStatus::kUnreachable:
       return glocal_msgs::frontiers::PATH_UNREACHABLE;
+    case PathStatus::kNoStart:
+      return glocal_msgs::frontiers::PATH_NO_START;
     case PathStatus::kRejected:
       return glocal_msgs::frontiers::PATH_REJECTED;
   }
@@ -192,7 +194,13 @@ class FrontiersNode final : public transport::Node {
       max_path_ms_ = std::max(max_path_ms_, ms);
       paths_[StatusName(answer.status)] = paths_.value(StatusName(answer.status), 0) + 1;
       if (answer.status != PathStatus::kFound) {
-        spdlog::info("frontiers: path request {}: {}", r->request_id(), answer.reason);
+        spdlog::info("frontiers: path request {} from ({:.2f}, {:.2f}, {:.2f}): {}",
+                     r->request_id(), request.start_O.x(), request.start_O.y(),
+                     request.start_O.z(), answer.reason);
+        for (const FrontierCluster& c : set_ ? set_->clusters : std::vector<FrontierCluster>{}) {
+          spdlog::info("frontiers:   a frontier of {} voxels at ({:.2f}, {:.2f}, {:.2f})",
+                       c.points_O.size(), c.centroid_O.x(), c.centroid_O.y(), c.centroid_O.z());
+        }
       }
       glocal_msgs::frontiers::GlobalPathResponse m;
       m.header().stamp(transport::ToWire(now));
@@ -223,6 +231,8 @@ class FrontiersNode final : public transport::Node {
         return "no_frontier_left";
       case PathStatus::kUnreachable:
         return "unreachable";
+      case PathStatus::kNoStart:
+        return "no_start";
       case PathStatus::kRejected:
         return "rejected";
     }

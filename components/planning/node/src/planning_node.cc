@@ -1,5 +1,7 @@
 #include "glocal/planning/node/planning_node.h"
 
+#include "explore_node.h"
+
 #include <optional>
 
 #include <spdlog/spdlog.h>
@@ -120,6 +122,7 @@ class PlanningNode final : public transport::Node {
 
 Result<std::unique_ptr<transport::Node>> MakePlanningNode(const PlanningConfig& config,
                                                           transport::NodeContext& context) {
+  if (config.planner == "explore") return MakeExploreNode(config, context);
   transport::SubscriberOptions<OdometryType> odometry_options;
   odometry_options.queue_capacity = 8;
   auto odometry = transport::Subscriber<OdometryType>::Create(context.participant,

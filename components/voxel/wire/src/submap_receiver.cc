@@ -6,14 +6,6 @@
 
 namespace glocal::voxel::wire {
 
-Result<std::unique_ptr<transport::LoanSubscriber<glocal_msgs::mapping::TsdfBlockBatchPubSubType>>>
-SubscribeBatchCopies(transport::Participant& participant, const char* topic) {
-  transport::EndpointOptions options;
-  options.profile = "glocal_stream_copy";
-  return transport::LoanSubscriber<glocal_msgs::mapping::TsdfBlockBatchPubSubType>::Create(
-      participant, topic, options, 8);
-}
-
 Result<std::unique_ptr<SubmapReceiver>> SubmapReceiver::Create(transport::Participant& participant,
                                                                const voxel::LayerConfig& layer,
                                                                std::string component) {

@@ -107,7 +107,8 @@ struct PathRequest {
   Eigen::Vector3d goal_O = Eigen::Vector3d::Zero();  // when not to_closest_frontier
 };
 
-enum class PathStatus { kFound, kNoFrontierLeft, kUnreachable, kRejected };
+// kNoStart: no skeleton vertex near the start (nothing is known about the frontiers' reach).
+enum class PathStatus { kFound, kNoFrontierLeft, kUnreachable, kNoStart, kRejected };
 
 struct PathAnswer {
   PathStatus status = PathStatus::kRejected;

@@ -1,11 +1,13 @@
 #pragma once
 
-// Configuration of the planning component. `route` is the stand-in that flies a fixed route;
-// the exploration planner joins it as another choice.
+// Configuration of the planning component: `explore` is the exploration planner (local
+// planning, global paths from the frontier service, the state machine); `route` the stand-in
+// that flies a fixed route.
 
 #include <string>
 
 #include "glocal/common/config.h"
+#include "glocal/planning/explorer.h"
 #include "glocal/planning/route_planner.h"
 
 namespace glocal::planning {
@@ -14,14 +16,19 @@ struct PlanningConfig {
   std::string planner = "route";
   bool end_run_when_done = true;  // route flown (or exploration finished): end the run
   RouteConfig route;
+  ExplorerConfig explore;
 
   template <class V>
   void VisitFields(V& v) {
-    v("planner", planner, "route (fly a fixed route)");
-    v("end_run_when_done", end_run_when_done, "end the run when the planner is done");
+    v("planner", planner, "explore (the exploration planner) or route (fly a fixed route)");
+    v("end_run_when_done", end_run_when_done,
+      "end the run when the planner is done (route flown, or exploration finished)");
     v("route", route, "planner: route");
+    v("explore", explore, "planner: explore");
   }
-  void Validate(ConfigErrors& e) const { e.CheckOneOf("planner", planner, {"route"}); }
+  void Validate(ConfigErrors& e) const {
+    e.CheckOneOf("planner", planner, {"explore", "route"});
+  }
 };
 
 }  // namespace glocal::planning

@@ -43,8 +43,8 @@ struct FrontiersConfig {
 // frontier update, with a GlobalPathResponse of the same request_id: the shortest path over the
 // skeletons to the closest reachable frontier (frontier_id: its index in the newest published
 // set) or to a given point, waypoints anchored to submaps; PATH_NO_FRONTIER_LEFT when the newest
-// set is empty with submaps placed; PATH_UNREACHABLE with the search's reason; PATH_REJECTED for
-// a non-finite position.
+// set is empty with submaps placed; PATH_UNREACHABLE with the search's reason; PATH_NO_START when
+// no skeleton vertex near the start is reachable; PATH_REJECTED for a non-finite position.
 Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig& config,
                                                            transport::NodeContext& context);
 

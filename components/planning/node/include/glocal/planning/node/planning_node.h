@@ -7,8 +7,8 @@
 
 namespace glocal::planning {
 
-// The planning process's DDS adapter: odometry and the simulator's route in, set-points and
-// the planner status out.
+// The planning process's DDS adapter: `explore` (see explore_node.h) or `route` (odometry and
+// the simulator's route in, set-points and the planner status out).
 Result<std::unique_ptr<transport::Node>> MakePlanningNode(const PlanningConfig& config,
                                                           transport::NodeContext& context);
 

@@ -24,10 +24,16 @@
 
 namespace glocal::voxel::wire {
 
-// A reader of a block-batch topic (the window's TSDF, the submap blocks) that takes copies
-// rather than reading the writer's pool in place (see above), with room for 8 batches.
-Result<std::unique_ptr<transport::LoanSubscriber<glocal_msgs::mapping::TsdfBlockBatchPubSubType>>>
-SubscribeBatchCopies(transport::Participant& participant, const char* topic);
+// A reader of a block-batch topic (the window's TSDF or ESDF, the submap blocks, the local
+// area) that takes copies rather than reading the writer's pool in place (see above), with room
+// for 8 batches.
+template <class PubSubT = glocal_msgs::mapping::TsdfBlockBatchPubSubType>
+Result<std::unique_ptr<transport::LoanSubscriber<PubSubT>>> SubscribeBatchCopies(
+    transport::Participant& participant, const char* topic) {
+  transport::EndpointOptions options;
+  options.profile = "glocal_stream_copy";
+  return transport::LoanSubscriber<PubSubT>::Create(participant, topic, options, 8);
+}
 
 class SubmapReceiver {
  public:

@@ -1,0 +1,201 @@
+#pragma once
+
+// The exploration planner's state machine (paper §"Planning", reference §6.5, §8.2, §8.4, §9),
+// stepped once per control step with what the robot knows; it returns the command to fly and,
+// when it needs one, a request for a global path. No DDS: the planning node feeds it.
+//
+//   local     the local planner (LocalPlanner with LidarGain) expands every step; on reaching
+//             a target it drops blocked edges, recomputes the gains and flies to the best
+//             root child. When no viewpoint sees significant unknown volume it asks for the
+//             closest reachable frontier.
+//   awaiting  holds position until the frontier service answers (re-asks after
+//             path_response_timeout_s of sim time; the service answers within a step).
+//   global    flies the answer's anchored waypoints (PathFollower); on arrival, or after
+//             max_replans blocked replans, local planning resumes at the robot.
+//   backtrack no frontier is reachable, or no skeleton near the robot to start a path from:
+//             flies back backtrack_distance_m along its own trajectory (towards older,
+//             finished submaps), then plans locally again.
+//   finished  the service says no frontier is left: the map is complete; or max_unreachable
+//             answers in a row found no path to any frontier (or 4 x max_unreachable could not
+//             start one), after backtracking and local planning between them: what is left
+//             cannot be reached at the robot's radius (complete() tells the two apart). Hold.
+//
+// A collision guard runs every step (>= 10 Hz at the 0.1 s control step): if the window sees an
+// obstacle on the line to the current target, the robot stops at the safest nearby point and
+// local planning restarts there.
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "glocal/common/config.h"
+#include "glocal/common/time.h"
+#include "glocal/common/transform.h"
+#include "glocal/planning/lidar_gain.h"
+#include "glocal/planning/local_planner.h"
+#include "glocal/planning/map_query.h"
+#include "glocal/planning/path_follower.h"
+#include "glocal/sensing/lidar.h"
+
+namespace glocal::planning {
+
+struct ExplorerConfig {
+  LocalPlannerConfig local;
+  GainConfig gain;
+  // The sensor the gains model (the simulator's lidar by default; a real robot's here).
+  sensing::LidarConfig lidar;
+  PathFollowerConfig follower;
+  double speed_mps = 1.0;
+  // Unknown space this close to the robot is the lidar's blind zone, not an obstacle.
+  double clearing_radius_m = 1.1;
+  // A target is reached this close and within this yaw, or after reach_timeout_s plus the
+  // distance at the set-off over the speed.
+  double reached_distance_m = 0.3;
+  double reached_yaw_deg = 5.0;
+  double reach_timeout_s = 2.0;
+  // Local planning gives up on a graph this many steps old without any target, and expands at
+  // least this many steps after a reset before it may call itself exhausted.
+  int32_t min_local_steps = 10;
+  // Before reversing along the edge it came by, the local planner expands this long more.
+  double reconsideration_s = 2.0;
+  double path_response_timeout_s = 2.0;
+  int32_t max_replans = 3;
+  double backtrack_distance_m = 5.0;  // maze 5, tunnels 25
+  double trajectory_spacing_m = 0.5;
+  int32_t max_unreachable = 5;
+  // The collision guard checks the line to the target with this radius.
+  double guard_radius_m = 1.0;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("local", local, "the local planner");
+    v("gain", gain, "the viewpoint gain model");
+    v("lidar", lidar, "the sensor the gains model");
+    v("follower", follower, "flying global paths");
+    v("speed_mps", speed_mps, "commanded speed");
+    v("clearing_radius_m", clearing_radius_m,
+      "unknown space this close to the robot is not an obstacle (the lidar's blind zone)");
+    v("reached_distance_m", reached_distance_m, "a target this close is reached");
+    v("reached_yaw_deg", reached_yaw_deg, "... and within this yaw");
+    v("reach_timeout_s", reach_timeout_s,
+      "a target counts as reached after this plus the distance over the speed");
+    v("min_local_steps", min_local_steps,
+      "steps of expansion after a reset before local planning may end");
+    v("reconsideration_s", reconsideration_s,
+      "expansion time before the local planner reverses along its last edge");
+    v("path_response_timeout_s", path_response_timeout_s,
+      "a path request unanswered for this long is sent again");
+    v("max_replans", max_replans, "replans of a blocked global path before planning locally");
+    v("backtrack_distance_m", backtrack_distance_m,
+      "how far back along its trajectory the robot flies when no frontier is reachable");
+    v("trajectory_spacing_m", trajectory_spacing_m, "spacing of the remembered trajectory");
+    v("max_unreachable", max_unreachable,
+      "path answers in a row without a reachable frontier before exploration ends");
+    v("guard_radius_m", guard_radius_m, "radius of the collision guard's line check");
+  }
+  void Validate(ConfigErrors& e) const;
+};
+
+enum class ExplorerState { kLocal, kAwaitingPath, kGlobal, kBacktracking, kFinished };
+const char* ToString(ExplorerState state);
+
+// The frontier service's answer to a request (GlobalPathResponse without the wire).
+struct PathAnswer {
+  enum class Status { kFound, kNoFrontierLeft, kUnreachable, kNoStart, kRejected };
+  uint64_t request_id = 0;
+  Status status = Status::kRejected;
+  std::string reason;
+  std::vector<PathWaypoint> waypoints;
+};
+
+struct ExplorerInput {
+  SimTime now;
+  Pose4Dof T_O_B;  // odometry
+  // The newest submap poses (for anchored waypoints).
+  const std::map<uint32_t, Pose4Dof>* submap_poses = nullptr;
+  // Answers that arrived since the last step (any order; stale ids are ignored).
+  std::vector<PathAnswer> answers;
+};
+
+struct ExplorerOutput {
+  Pose4Dof target_O;
+  double max_speed_mps = 0.0;
+  bool hold = false;
+  // Ask the frontier service for the closest reachable frontier from the robot, with this id.
+  std::optional<uint64_t> request_id;
+  ExplorerState state = ExplorerState::kLocal;
+  std::string reason;  // what it is doing, for the status message and the log
+};
+
+struct ExplorerStats {
+  uint64_t local_targets = 0;
+  uint64_t path_requests = 0;
+  uint64_t paths_found = 0;
+  uint64_t paths_unreachable = 0;
+  uint64_t replans = 0;
+  uint64_t backtracks = 0;
+  uint64_t guard_stops = 0;
+  uint64_t gain_evaluations = 0;
+};
+
+class Explorer {
+ public:
+  // The config must be valid (aborts otherwise).
+  Explorer(const ExplorerConfig& config, uint64_t seed);
+
+  // One control step. The map must hold the window around the robot (with its clearing
+  // sphere set by the caller).
+  ExplorerOutput Step(const ExplorerInput& input, const MapQuery& map);
+
+  ExplorerState state() const { return state_; }
+  // Finished with no frontier left (rather than with unreachable ones).
+  bool complete() const { return complete_; }
+  const ExplorerStats& stats() const { return stats_; }
+  const LocalPlanner& local_planner() const { return local_; }
+
+ private:
+  struct Target {
+    Pose4Dof pose_O;
+    SimTime set_off;
+    double distance_m = 0.0;
+  };
+
+  ExplorerOutput Local(const ExplorerInput& input, const MapQuery& map);
+  ExplorerOutput Await(const ExplorerInput& input);
+  ExplorerOutput Follow(const ExplorerInput& input, const MapQuery& map);
+  void ResetLocal(const Pose4Dof& T_O_B);
+  ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
+  ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
+                       std::string reason);
+  ExplorerOutput Hold(const Pose4Dof& T_O_B, std::string reason) const;
+  bool Reached(const Pose4Dof& T_O_B, const SimTime& now) const;
+  std::vector<PathWaypoint> BacktrackWaypoints() const;
+  void Remember(const Eigen::Vector3d& p_O);
+
+  ExplorerConfig config_;
+  LidarGain gain_;
+  LocalPlanner local_;
+  ExplorerState state_ = ExplorerState::kLocal;
+  std::optional<Target> target_;
+  std::optional<LocalTarget> pending_reversal_;
+  SimTime reversal_since_;
+  int32_t local_steps_ = 0;
+  bool reset_pending_ = true;
+  std::optional<PathFollower> follower_;
+  uint64_t next_request_id_ = 1;
+  uint64_t awaited_id_ = 0;
+  SimTime requested_at_;
+  int32_t replans_ = 0;
+  int32_t unreachable_in_a_row_ = 0;
+  int32_t no_start_in_a_row_ = 0;
+  bool complete_ = false;
+  std::vector<Eigen::Vector3d> trajectory_O_;
+  ExplorerStats stats_;
+};
+
+}  // namespace glocal::planning

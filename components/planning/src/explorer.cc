@@ -1,0 +1,320 @@
+#include "glocal/planning/explorer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "glocal/common/result.h"
+
+namespace glocal::planning {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// The remembered trajectory is cut back to this many points (kilometres at the default spacing).
+constexpr size_t kMaxTrajectoryPoints = 20000;
+
+double HeadingTo(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double otherwise) {
+  const Eigen::Vector2d d = (to - from).head<2>();
+  return d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : otherwise;
+}
+
+// The point near p whose window distance is largest: p itself or one of the 26 neighbour
+// directions at 1 to 5 voxels that a straight line from p reaches (reference §5's fallback).
+Eigen::Vector3d SafestNearby(const MapQuery& map, const Eigen::Vector3d& p) {
+  Eigen::Vector3d best = p;
+  double best_distance = map.WindowDistance(p).value_or(0.0);
+  const double step = map.grid().voxel_size();
+  for (int dz = -1; dz <= 1; ++dz) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const Eigen::Vector3d dir = Eigen::Vector3d(dx, dy, dz).normalized();
+        for (int k = 1; k <= 5; ++k) {
+          const Eigen::Vector3d q = p + dir * (k * step);
+          const std::optional<double> d = map.WindowDistance(q);
+          if (!d || !map.SegmentTraversableOptimistic(p, q, 0.0)) break;
+          if (*d > best_distance) {
+            best_distance = *d;
+            best = q;
+          }
+        }
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+void ExplorerConfig::Validate(ConfigErrors& e) const {
+  const auto positive = [&](const char* name, double value) {
+    e.Check(std::isfinite(value) && value > 0.0, name, value, "must be finite and > 0");
+  };
+  const auto non_negative = [&](const char* name, double value) {
+    e.Check(std::isfinite(value) && value >= 0.0, name, value, "must be finite and >= 0");
+  };
+  positive("speed_mps", speed_mps);
+  non_negative("clearing_radius_m", clearing_radius_m);
+  positive("reached_distance_m", reached_distance_m);
+  non_negative("reached_yaw_deg", reached_yaw_deg);
+  non_negative("reach_timeout_s", reach_timeout_s);
+  e.Check(min_local_steps >= 1, "min_local_steps", min_local_steps, "must be >= 1");
+  non_negative("reconsideration_s", reconsideration_s);
+  positive("path_response_timeout_s", path_response_timeout_s);
+  e.Check(max_replans >= 0, "max_replans", max_replans, "must be >= 0");
+  non_negative("backtrack_distance_m", backtrack_distance_m);
+  positive("trajectory_spacing_m", trajectory_spacing_m);
+  e.Check(max_unreachable >= 1, "max_unreachable", max_unreachable, "must be >= 1");
+  non_negative("guard_radius_m", guard_radius_m);
+}
+
+const char* ToString(ExplorerState state) {
+  switch (state) {
+    case ExplorerState::kLocal:
+      return "local";
+    case ExplorerState::kAwaitingPath:
+      return "awaiting_path";
+    case ExplorerState::kGlobal:
+      return "global";
+    case ExplorerState::kBacktracking:
+      return "backtracking";
+    case ExplorerState::kFinished:
+      return "finished";
+  }
+  return "unknown";
+}
+
+Explorer::Explorer(const ExplorerConfig& config, uint64_t seed)
+    : config_(config), gain_(config.lidar, config.gain), local_(config.local, seed) {
+  const ConfigErrors errors = ValidateConfig(config_, "explorer");
+  if (!errors.ok()) Die("invalid ExplorerConfig:\n" + errors.ToString());
+}
+
+void Explorer::Remember(const Eigen::Vector3d& p_O) {
+  if (!trajectory_O_.empty() &&
+      (p_O - trajectory_O_.back()).norm() < config_.trajectory_spacing_m) {
+    return;
+  }
+  trajectory_O_.push_back(p_O);
+  if (trajectory_O_.size() > kMaxTrajectoryPoints) {
+    trajectory_O_.erase(trajectory_O_.begin(),
+                        trajectory_O_.begin() + static_cast<std::ptrdiff_t>(kMaxTrajectoryPoints / 2));
+  }
+}
+
+std::vector<PathWaypoint> Explorer::BacktrackWaypoints() const {
+  std::vector<PathWaypoint> out;
+  double walked = 0.0;
+  for (size_t i = trajectory_O_.size(); i-- > 1 && walked < config_.backtrack_distance_m;) {
+    walked += (trajectory_O_[i] - trajectory_O_[i - 1]).norm();
+    out.push_back({std::nullopt, trajectory_O_[i - 1]});
+  }
+  return out;
+}
+
+void Explorer::ResetLocal(const Pose4Dof& T_O_B) {
+  local_.Reset(T_O_B.position(), T_O_B.yaw());
+  target_.reset();
+  pending_reversal_.reset();
+  local_steps_ = 0;
+  reset_pending_ = false;
+  state_ = ExplorerState::kLocal;
+}
+
+bool Explorer::Reached(const Pose4Dof& T_O_B, const SimTime& now) const {
+  if (!target_) return true;
+  const double distance = (target_->pose_O.position() - T_O_B.position()).norm();
+  const double yaw = std::abs(WrapAngle(target_->pose_O.yaw() - T_O_B.yaw()));
+  if (distance <= config_.reached_distance_m && yaw <= config_.reached_yaw_deg * kDegToRad) {
+    return true;
+  }
+  const double timeout = config_.reach_timeout_s + target_->distance_m / config_.speed_mps;
+  return (now - target_->set_off).seconds() > timeout;
+}
+
+ExplorerOutput Explorer::FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
+                               std::string reason) {
+  if (!target_ || target_->pose_O.position() != target.position() ||
+      target_->pose_O.yaw() != target.yaw()) {
+    target_ = Target{target, now, (target.position() - T_O_B.position()).norm()};
+  }
+  return {.target_O = target,
+          .max_speed_mps = config_.speed_mps,
+          .hold = false,
+          .request_id = std::nullopt,
+          .state = state_,
+          .reason = std::move(reason)};
+}
+
+ExplorerOutput Explorer::Hold(const Pose4Dof& T_O_B, std::string reason) const {
+  return {.target_O = T_O_B,
+          .max_speed_mps = config_.speed_mps,
+          .hold = true,
+          .request_id = std::nullopt,
+          .state = state_,
+          .reason = std::move(reason)};
+}
+
+ExplorerOutput Explorer::Request(const ExplorerInput& input, const std::string& why) {
+  state_ = ExplorerState::kAwaitingPath;
+  target_.reset();
+  awaited_id_ = next_request_id_++;
+  requested_at_ = input.now;
+  ++stats_.path_requests;
+  ExplorerOutput out = Hold(input.T_O_B, "asking for the closest frontier: " + why);
+  out.request_id = awaited_id_;
+  return out;
+}
+
+ExplorerOutput Explorer::Step(const ExplorerInput& input, const MapQuery& map) {
+  Remember(input.T_O_B.position());
+  if (reset_pending_) ResetLocal(input.T_O_B);
+
+  // The collision guard: nothing the window knows may lie on the way to the target.
+  const bool flying = target_ && (state_ == ExplorerState::kLocal ||
+                                  state_ == ExplorerState::kGlobal ||
+                                  state_ == ExplorerState::kBacktracking);
+  if (flying && !map.SegmentTraversableOptimistic(input.T_O_B.position(),
+                                                  target_->pose_O.position(),
+                                                  config_.guard_radius_m)) {
+    ++stats_.guard_stops;
+    const Eigen::Vector3d safe = SafestNearby(map, input.T_O_B.position());
+    ResetLocal(Pose4Dof(safe, input.T_O_B.yaw()));
+    follower_.reset();
+    // Look back where the obstacle is not.
+    return FlyTo(Pose4Dof(safe, WrapAngle(input.T_O_B.yaw() + std::numbers::pi)), input.now,
+                 input.T_O_B, "collision guard: an obstacle on the way, stopped");
+  }
+
+  switch (state_) {
+    case ExplorerState::kLocal:
+      return Local(input, map);
+    case ExplorerState::kAwaitingPath:
+      return Await(input);
+    case ExplorerState::kGlobal:
+    case ExplorerState::kBacktracking:
+      return Follow(input, map);
+    case ExplorerState::kFinished:
+      return Hold(input.T_O_B, complete_ ? "explored: no frontier left"
+                                         : "explored: no reachable frontier left");
+  }
+  Die("explorer: unknown state");
+}
+
+ExplorerOutput Explorer::Local(const ExplorerInput& input, const MapQuery& map) {
+  const GainFunction gain = [&](const Eigen::Vector3d& p, double yaw) {
+    ++stats_.gain_evaluations;
+    return gain_.Evaluate(map, p, yaw);
+  };
+  local_.Expand(map, gain);
+  ++local_steps_;
+  if (target_ && !Reached(input.T_O_B, input.now)) {
+    return FlyTo(target_->pose_O, input.now, input.T_O_B, "local: flying to a viewpoint");
+  }
+  if (target_) {
+    // Arrived: what the window saw meanwhile changes edges and gains.
+    target_.reset();
+    local_.UpdateCollisions(map);
+    local_.UpdateGains(gain);
+  }
+  if (local_steps_ >= config_.min_local_steps &&
+      local_.Exhausted(map.grid().voxel_size())) {
+    replans_ = 0;
+    return Request(input, "no viewpoint sees significant unknown volume");
+  }
+  std::optional<LocalTarget> next = local_.NextTarget();
+  if (!next) {
+    if (local_steps_ >= config_.min_local_steps) {
+      replans_ = 0;
+      return Request(input, "the local graph has no viewpoint to fly to");
+    }
+    return Hold(input.T_O_B, "local: expanding");
+  }
+  if (next->backtracks) {
+    // Reversing along the last edge: expand a while longer first, then go if it still wins.
+    if (!pending_reversal_) {
+      pending_reversal_ = next;
+      reversal_since_ = input.now;
+    }
+    if ((input.now - reversal_since_).seconds() < config_.reconsideration_s) {
+      return Hold(input.T_O_B, "local: reconsidering before going back");
+    }
+  }
+  pending_reversal_.reset();
+  local_.Advance(next->id);
+  ++stats_.local_targets;
+  return FlyTo(Pose4Dof(next->position_O, next->yaw), input.now, input.T_O_B,
+               "local: flying to a viewpoint");
+}
+
+ExplorerOutput Explorer::Await(const ExplorerInput& input) {
+  for (const PathAnswer& a : input.answers) {
+    if (a.request_id != awaited_id_) continue;
+    switch (a.status) {
+      case PathAnswer::Status::kFound:
+        ++stats_.paths_found;
+        unreachable_in_a_row_ = 0;
+        no_start_in_a_row_ = 0;
+        follower_.emplace(config_.follower, a.waypoints);
+        state_ = ExplorerState::kGlobal;
+        return Hold(input.T_O_B, "global: path found");
+      case PathAnswer::Status::kNoFrontierLeft:
+        state_ = ExplorerState::kFinished;
+        complete_ = true;
+        return Hold(input.T_O_B, "explored: no frontier left");
+      case PathAnswer::Status::kUnreachable:
+      case PathAnswer::Status::kNoStart:
+      case PathAnswer::Status::kRejected: {
+        ++stats_.paths_unreachable;
+        const bool no_start = a.status == PathAnswer::Status::kNoStart;
+        if (no_start ? ++no_start_in_a_row_ >= 4 * config_.max_unreachable
+                     : ++unreachable_in_a_row_ >= config_.max_unreachable) {
+          state_ = ExplorerState::kFinished;
+          return Hold(input.T_O_B, "explored: no reachable frontier left (" + a.reason + ")");
+        }
+        ++stats_.backtracks;
+        follower_.emplace(config_.follower, BacktrackWaypoints());
+        state_ = ExplorerState::kBacktracking;
+        return Hold(input.T_O_B, "backtracking: " + a.reason);
+      }
+    }
+  }
+  if ((input.now - requested_at_).seconds() > config_.path_response_timeout_s) {
+    return Request(input, "the last request went unanswered");
+  }
+  return Hold(input.T_O_B, "awaiting a path");
+}
+
+ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map) {
+  static const std::map<uint32_t, Pose4Dof> kNoPoses;
+  const FollowDecision d = follower_->Update(
+      input.T_O_B.position(), input.submap_poses ? *input.submap_poses : kNoPoses, map);
+  switch (d.state) {
+    case FollowState::kFlying: {
+      const double yaw = HeadingTo(input.T_O_B.position(), d.target_O, input.T_O_B.yaw());
+      return FlyTo(Pose4Dof(d.target_O, yaw), input.now, input.T_O_B,
+                   state_ == ExplorerState::kGlobal ? "global: flying the path"
+                                                    : "backtracking along the trajectory");
+    }
+    case FollowState::kArrived:
+      follower_.reset();
+      ResetLocal(input.T_O_B);
+      return Hold(input.T_O_B, "local: path flown");
+    case FollowState::kBlocked:
+    case FollowState::kLost:
+      follower_.reset();
+      if (state_ == ExplorerState::kGlobal && replans_ < config_.max_replans) {
+        ++replans_;
+        ++stats_.replans;
+        return Request(input, d.reason);
+      }
+      replans_ = 0;
+      ResetLocal(input.T_O_B);
+      return Hold(input.T_O_B, "local: " + d.reason);
+  }
+  Die("explorer: unknown follow state");
+}
+
+}  // namespace glocal::planning

@@ -1,0 +1,156 @@
+#include "glocal/planning/explorer.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <vector>
+
+#include "fake_map.h"
+
+namespace glocal::planning {
+namespace {
+
+using Eigen::Vector3d;
+
+// A fully observed, empty 80 x 80 x 4 m hall (beyond the lidar range all round): nothing to
+// see, so local planning is exhausted as soon as it may be.
+test::FakeMap ObservedHall() {
+  test::FakeMap map;
+  map.AddObserved({-40.0, -40.0, -20.0}, {40.0, 40.0, 20.0});
+  map.AddObstacle({-40.0, -40.0, -20.0}, {40.0, 40.0, -2.0});  // floor
+  map.AddObstacle({-40.0, -40.0, 2.0}, {40.0, 40.0, 20.0});    // ceiling
+  return map;
+}
+
+struct Flight {
+  Explorer explorer{ExplorerConfig{}, 1};
+  SimTime now = SimTime::Zero();
+  Pose4Dof pose;
+  std::map<uint32_t, Pose4Dof> poses;
+
+  // One 0.1 s step; the robot jumps to the commanded target (a perfect vehicle).
+  ExplorerOutput Step(const test::FakeMap& map, std::vector<PathAnswer> answers = {}) {
+    ExplorerInput in;
+    in.now = now;
+    in.T_O_B = pose;
+    in.submap_poses = &poses;
+    in.answers = std::move(answers);
+    ExplorerOutput out = explorer.Step(in, map);
+    if (!out.hold) pose = out.target_O;
+    now += SimTime::FromSeconds(0.1);
+    return out;
+  }
+  // Steps until the explorer asks for a path; its id (0 if it did not within `steps`).
+  uint64_t UntilRequest(const test::FakeMap& map, int steps = 100) {
+    for (int i = 0; i < steps; ++i) {
+      const ExplorerOutput out = Step(map);
+      if (out.request_id) return *out.request_id;
+    }
+    return 0;
+  }
+};
+
+PathAnswer Answer(uint64_t id, PathAnswer::Status status, std::vector<PathWaypoint> waypoints = {}) {
+  PathAnswer a;
+  a.request_id = id;
+  a.status = status;
+  a.reason = status == PathAnswer::Status::kFound ? "" : "because";
+  a.waypoints = std::move(waypoints);
+  return a;
+}
+
+TEST(Explorer, NothingToSeeAsksForAFrontierAndFinishesWhenNoneIsLeft) {
+  const test::FakeMap map = ObservedHall();
+  Flight run;
+  const uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u) << "local planning in a fully observed hall must end";
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kAwaitingPath);
+  // Holding while it waits; a stale answer changes nothing.
+  ExplorerOutput out = run.Step(map, {Answer(id + 7, PathAnswer::Status::kNoFrontierLeft)});
+  EXPECT_TRUE(out.hold);
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kAwaitingPath);
+  out = run.Step(map, {Answer(id, PathAnswer::Status::kNoFrontierLeft)});
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kFinished);
+  EXPECT_TRUE(run.explorer.complete());
+  EXPECT_TRUE(out.hold);
+  out = run.Step(map);
+  EXPECT_EQ(out.state, ExplorerState::kFinished);
+  EXPECT_EQ(out.reason, "explored: no frontier left");
+}
+
+TEST(Explorer, FliesAnAnchoredPathThenPlansLocallyAgain) {
+  const test::FakeMap map = ObservedHall();
+  Flight run;
+  run.poses[4] = Pose4Dof(Vector3d(2.0, 0.0, 0.0), 0.0);
+  const uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  // Two waypoints anchored to submap 4: (5, 0, 0) and (5, 5, 0) in O.
+  run.Step(map, {Answer(id, PathAnswer::Status::kFound,
+                        {{4u, Vector3d(3.0, 0.0, 0.0)}, {4u, Vector3d(3.0, 5.0, 0.0)}})});
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+  // The hall is free: shortening goes straight for the last waypoint.
+  const ExplorerOutput out = run.Step(map);
+  ASSERT_FALSE(out.hold);
+  EXPECT_EQ(out.target_O.position(), Vector3d(5.0, 5.0, 0.0));
+  run.Step(map);  // arrives (the test's vehicle is perfect)
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kLocal);
+  EXPECT_EQ(run.explorer.stats().paths_found, 1u);
+}
+
+TEST(Explorer, BacktracksWhenNoFrontierIsReachableAndEndsAfterMaxUnreachable) {
+  const test::FakeMap map = ObservedHall();
+  Flight run;
+  const int max_unreachable = ExplorerConfig{}.max_unreachable;
+  for (int i = 0; i < max_unreachable; ++i) {
+    const uint64_t id = run.UntilRequest(map, 400);
+    ASSERT_NE(id, 0u) << "answer " << i;
+    run.Step(map, {Answer(id, PathAnswer::Status::kUnreachable)});
+    if (i + 1 < max_unreachable) {
+      EXPECT_EQ(run.explorer.state(), ExplorerState::kBacktracking) << "answer " << i;
+    }
+  }
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kFinished);
+  EXPECT_FALSE(run.explorer.complete());
+  EXPECT_EQ(run.explorer.stats().backtracks, static_cast<uint64_t>(max_unreachable - 1));
+}
+
+TEST(Explorer, AnUnansweredRequestIsSentAgain) {
+  const test::FakeMap map = ObservedHall();
+  Flight run;
+  const uint64_t first = run.UntilRequest(map);
+  ASSERT_NE(first, 0u);
+  const uint64_t second = run.UntilRequest(map, 40);  // 2 s timeout at 0.1 s steps
+  EXPECT_GT(second, first);
+  EXPECT_EQ(run.explorer.stats().path_requests, 2u);
+}
+
+TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
+  test::FakeMap map = ObservedHall();
+  Flight run;
+  const uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  run.Step(map, {Answer(id, PathAnswer::Status::kFound, {{std::nullopt, Vector3d(8.0, 0.0, 0.0)}})});
+  // A wall appears across the way before the robot sets off.
+  test::FakeMap blocked = map;
+  blocked.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
+  ExplorerOutput out = run.Step(map);  // sets off towards (8, 0, 0)
+  ASSERT_FALSE(out.hold);
+  run.pose = Pose4Dof(Vector3d(1.0, 0.0, 0.0), 0.0);  // on its way
+  out = run.Step(blocked);
+  EXPECT_EQ(run.explorer.stats().guard_stops, 1u);
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kLocal);
+  EXPECT_LT(out.target_O.position().x(), 4.0 - 1.0);
+}
+
+TEST(Explorer, ConfigValidationNamesTheField) {
+  ExplorerConfig config;
+  config.speed_mps = 0.0;
+  config.local.robot_radius_m = -1.0;
+  const ConfigErrors errors = ValidateConfig(config, "explore");
+  ASSERT_GE(errors.errors().size(), 2u) << errors.ToString();
+  EXPECT_NE(errors.ToString().find("explore.speed_mps"), std::string::npos) << errors.ToString();
+  EXPECT_NE(errors.ToString().find("explore.local.robot_radius_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace glocal::planning
