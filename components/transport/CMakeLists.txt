@@ -6,7 +6,8 @@ add_library(glocal_transport
   src/convert.cc
   src/report.cc
   src/lockstep.cc
-  src/shutdown.cc)
+  src/shutdown.cc
+  src/submap_poses.cc)
 target_include_directories(glocal_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(glocal_transport PUBLIC glocal_common glocal_msgs glocal_ros_msgs fastrtps fastcdr nlohmann_json::nlohmann_json
                                               spdlog::spdlog Threads::Threads)

@@ -14,6 +14,7 @@
 #include "glocal/frontiers/submap_frontiers.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
+#include "glocal/transport/submap_poses.h"
 #include "glocal/transport/subscriber.h"
 #include "glocal/transport/topics.h"
 #include "glocal/voxel/queries.h"
@@ -47,7 +48,6 @@ namespace {
 
 namespace mapping = glocal_msgs::mapping;
 using TsdfType = mapping::TsdfBlockBatchPubSubType;
-using PosesType = glocal_msgs::submaps::SubmapPosesPubSubType;
 using FrontierSetType = glocal_msgs::frontiers::FrontierSetPubSubType;
 using RequestType = glocal_msgs::frontiers::GlobalPathRequestPubSubType;
 using ResponseType = glocal_msgs::frontiers::GlobalPathResponsePubSubType;
@@ -74,7 +74,7 @@ class WindowView final : public ObservedView {
 struct Endpoints {
   std::unique_ptr<voxel::wire::SubmapReceiver> submaps;
   std::unique_ptr<transport::LoanSubscriber<TsdfType>> window;
-  std::unique_ptr<transport::Subscriber<PosesType>> poses;
+  std::unique_ptr<transport::SubmapPosesReader> poses;
   std::unique_ptr<transport::Publisher<FrontierSetType>> frontiers;
   std::unique_ptr<transport::Subscriber<RequestType>> requests;
   std::unique_ptr<transport::Publisher<ResponseType>> responses;
@@ -146,9 +146,7 @@ class FrontiersNode final : public transport::Node {
       if (Status s = window_.Apply(*b); !s.ok()) spdlog::warn("frontiers: window: {}", s.reason());
     }
     for (const auto& m : e_.poses->TakeBefore(tick.time)) {
-      std::map<uint32_t, Pose4Dof> poses;
-      for (const auto& p : m->poses()) poses[p.submap_id()] = transport::FromWire(p.T_O_M());
-      tracker_.SetPoses(poses);
+      tracker_.SetPoses(transport::PosesFromWire(*m));
       pose_version_ = m->version();
     }
     for (voxel::Submap& s : e_.submaps->Take(tick.time)) AddSubmap(s);
@@ -312,16 +310,6 @@ class FrontiersNode final : public transport::Node {
   double candidates_ms_ = 0.0, esdf_ms_ = 0.0, skeleton_ms_ = 0.0, update_ms_ = 0.0;
 };
 
-Status ValidPoses(const glocal_msgs::submaps::SubmapPoses& m) {
-  for (const auto& p : m.poses()) {
-    const Pose4Dof pose = transport::FromWire(p.T_O_M());
-    if (!pose.position().allFinite() || !std::isfinite(pose.yaw())) {
-      return Error{"submap " + std::to_string(p.submap_id()) + " has a non-finite pose"};
-    }
-  }
-  return Status::Ok();
-}
-
 }  // namespace
 
 Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig& config,
@@ -341,13 +329,7 @@ Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig
   auto window = voxel::wire::SubscribeBatchCopies(context.participant, topics::kWindowTsdf);
   if (!window.ok()) return Error{window.reason()};
   e.window = std::move(window).value();
-  transport::SubscriberOptions<PosesType> pose_options;
-  pose_options.endpoint.profile = "glocal_state";
-  pose_options.endpoint.depth = 1;
-  pose_options.queue_capacity = 4;
-  pose_options.validate = ValidPoses;
-  auto poses = transport::Subscriber<PosesType>::Create(context.participant, topics::kSubmapPoses,
-                                                        pose_options);
+  auto poses = transport::SubscribeSubmapPoses(context.participant);
   if (!poses.ok()) return Error{poses.reason()};
   e.poses = std::move(poses).value();
   transport::EndpointOptions set_options;

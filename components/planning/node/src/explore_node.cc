@@ -12,6 +12,7 @@
 #include "glocal/planning/layer_map_query.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
+#include "glocal/transport/submap_poses.h"
 #include "glocal/transport/subscriber.h"
 #include "glocal/transport/topics.h"
 #include "glocal/voxel/esdf.h"
@@ -32,7 +33,6 @@ namespace frontier_msgs = glocal_msgs::frontiers;
 using OdometryType = nav_msgs::msg::dds_::Odometry_PubSubType;
 using TsdfType = glocal_msgs::mapping::TsdfBlockBatchPubSubType;
 using EsdfType = glocal_msgs::mapping::EsdfBlockBatchPubSubType;
-using PosesType = glocal_msgs::submaps::SubmapPosesPubSubType;
 using RequestType = frontier_msgs::GlobalPathRequestPubSubType;
 using ResponseType = frontier_msgs::GlobalPathResponsePubSubType;
 
@@ -97,21 +97,11 @@ Status ValidResponse(const frontier_msgs::GlobalPathResponse& r) {
   return Status::Ok();
 }
 
-Status ValidPoses(const glocal_msgs::submaps::SubmapPoses& m) {
-  for (const auto& p : m.poses()) {
-    const Pose4Dof pose = transport::FromWire(p.T_O_M());
-    if (!pose.position().allFinite() || !std::isfinite(pose.yaw())) {
-      return Error{"submap " + std::to_string(p.submap_id()) + " has a non-finite pose"};
-    }
-  }
-  return Status::Ok();
-}
-
 struct Endpoints {
   std::unique_ptr<transport::Subscriber<OdometryType>> odometry;
   std::unique_ptr<transport::LoanSubscriber<EsdfType>> window;
   std::unique_ptr<transport::LoanSubscriber<TsdfType>> local_area;
-  std::unique_ptr<transport::Subscriber<PosesType>> poses;
+  std::unique_ptr<transport::SubmapPosesReader> poses;
   std::unique_ptr<transport::Subscriber<ResponseType>> responses;
   std::unique_ptr<transport::Publisher<RequestType>> requests;
   std::unique_ptr<transport::Publisher<msg::CommandPubSubType>> command;
@@ -147,10 +137,7 @@ class ExploreNode final : public transport::Node {
         spdlog::warn("planning: local area: {}", s.reason());
       }
     }
-    for (const auto& m : e_.poses->TakeBefore(tick.time)) {
-      submap_poses_.clear();
-      for (const auto& p : m->poses()) submap_poses_[p.submap_id()] = transport::FromWire(p.T_O_M());
-    }
+    for (const auto& m : e_.poses->TakeBefore(tick.time)) submap_poses_ = transport::PosesFromWire(*m);
     ExplorerInput input;
     for (const auto& r : e_.responses->TakeBefore(tick.time)) input.answers.push_back(FromWire(*r));
     if (!T_O_B_) return Status::Ok();  // tick 0: nothing measured yet
@@ -275,13 +262,7 @@ Result<std::unique_ptr<transport::Node>> MakeExploreNode(const PlanningConfig& c
   auto local_area = voxel::wire::SubscribeBatchCopies(context.participant, topics::kLocalAreaTsdf);
   if (!local_area.ok()) return Error{local_area.reason()};
   e.local_area = std::move(local_area).value();
-  transport::SubscriberOptions<PosesType> pose_options;
-  pose_options.endpoint.profile = "glocal_state";
-  pose_options.endpoint.depth = 1;
-  pose_options.queue_capacity = 4;
-  pose_options.validate = ValidPoses;
-  auto poses = transport::Subscriber<PosesType>::Create(context.participant, topics::kSubmapPoses,
-                                                        pose_options);
+  auto poses = transport::SubscribeSubmapPoses(context.participant);
   if (!poses.ok()) return Error{poses.reason()};
   e.poses = std::move(poses).value();
   transport::SubscriberOptions<ResponseType> response_options;
