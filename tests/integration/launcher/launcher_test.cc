@@ -371,7 +371,7 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty()) launcher_commands.push_back(Split(line));
   }
-  ASSERT_EQ(launcher_commands.size(), 5u) << dry.out;
+  ASSERT_EQ(launcher_commands.size(), 6u) << dry.out;
   const std::string image_mission =
       "${GLOCAL_MISSION:-/opt/glocal/share/glocal/config/missions/maze.yaml}";
 
@@ -388,8 +388,8 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
       commands.push_back(service.second["command"].as<std::vector<std::string>>());
     }
     ASSERT_EQ(services,
-              (std::vector<std::string>{"sensing", "sliding_window", "submaps", "planning",
-                                        "evaluation"}));
+              (std::vector<std::string>{"sensing", "sliding_window", "submaps", "frontiers",
+                                        "planning", "evaluation"}));
     for (size_t i = 0; i < commands.size(); ++i) {
       std::vector<std::string> expected = launcher_commands[i];
       ASSERT_FALSE(expected.empty());

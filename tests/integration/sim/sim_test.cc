@@ -41,7 +41,9 @@ Finished RunGlocal(const fs::path& dir, const std::vector<std::string>& args, co
 TEST(SimRun, RoomRouteFlightWritesACompleteRunRecord) {
   TempDir dir("room");
   const fs::path out = dir.path() / "run";
-  const auto f = RunGlocal(dir.path(), {Mission("room")}, out);
+  // The shipped room mission explores; this is the route stand-in's check.
+  const auto f =
+      RunGlocal(dir.path(), {Mission("room"), "--set", "components.planning.planner=route"}, out);
   ASSERT_EQ(f.exit_code, 0) << f.err;
   const nlohmann::json s = ReadJson(out / "summary.json");
   EXPECT_EQ(s["result"], "ok");
