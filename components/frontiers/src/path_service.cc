@@ -99,37 +99,29 @@ double SubmapsView::ClearanceAt(const Eigen::Vector3d& p_O) const {
   return best;
 }
 
-int32_t SubmapsView::Intervals(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const {
-  const double length = (b_O - a_O).norm();
-  return std::max<int32_t>(1,
-                           static_cast<int32_t>(std::ceil(length / (0.5 * grid_.voxel_size()))));
-}
-
 bool SubmapsView::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                      double radius_m) const {
   if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m)) return false;
-  const int32_t intervals = Intervals(a_O, b_O);
-  // As voxel::IsSegmentTraversable, to the bit: each sample's ball inflated by half the
-  // spacing, judged on the voxel containing its centre with the half diagonal added.
-  const double inflated = radius_m + 0.5 * (b_O - a_O).norm() / intervals;
-  const double needed = inflated + voxel::HalfDiagonal(grid_);
-  for (int32_t i = 0; i <= intervals; ++i) {
-    const Eigen::Vector3d p = a_O + (b_O - a_O) * (static_cast<double>(i) / intervals);
-    if (ClearanceAt(p) < needed) return false;
-  }
-  return true;
+  // As voxel::IsSegmentTraversable, to the bit: its balls, each judged on the voxel containing
+  // its centre with the half diagonal added.
+  const double h = voxel::HalfDiagonal(grid_);
+  return voxel::AllSegmentBalls(a_O, b_O, radius_m, 0.5 * grid_.voxel_size(),
+                                [&](const Eigen::Vector3d& p, double r) {
+                                  return ClearanceAt(p) >= r + h;
+                                });
 }
 
 bool SubmapsView::Visible(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const {
   if (!a_O.allFinite() || !b_O.allFinite()) return false;
-  const int32_t intervals = Intervals(a_O, b_O);
-  for (int32_t i = 0; i <= intervals; ++i) {
-    const Eigen::Vector3d p = a_O + (b_O - a_O) * (static_cast<double>(i) / intervals);
-    for (const Listed& s : SubmapsAt(p)) {
-      if (s.clearance->Occupied(grid_.VoxelOf(s.T_M_O * p))) return false;
-    }
-  }
-  return true;
+  return voxel::AllSegmentBalls(a_O, b_O, 0.0, 0.5 * grid_.voxel_size(),
+                                [&](const Eigen::Vector3d& p, double) {
+                                  for (const Listed& s : SubmapsAt(p)) {
+                                    if (s.clearance->Occupied(grid_.VoxelOf(s.T_M_O * p))) {
+                                      return false;
+                                    }
+                                  }
+                                  return true;
+                                });
 }
 
 namespace {

@@ -32,12 +32,7 @@ ObservedMask::ObservedMask(const voxel::TsdfLayer& layer) : grid_(layer.config()
   }
 }
 
-bool ObservedMask::Observed(const voxel::VoxelIndex& v) const {
-  const auto it = bits_.find(grid_.BlockOf(v));
-  if (it == bits_.end()) return false;
-  const int32_t i = grid_.Linear(grid_.LocalOf(v));
-  return (it->second[i >> 6] >> (i & 63)) & 1u;
-}
+bool ObservedMask::Observed(const voxel::VoxelIndex& v) const { return Lookup(*this).Observed(v); }
 
 bool ObservedMask::Lookup::Observed(const voxel::VoxelIndex& v) {
   const voxel::BlockIndex b = mask_->grid_.BlockOf(v);

@@ -42,20 +42,9 @@ bool LayerMapQuery::Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b
   if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
     return false;
   }
-  // As voxel::IsSegmentTraversable: spacing at most half a voxel, both ends included, each
-  // sample's ball inflated by half the spacing.
-  const double length = (b_O - a_O).norm();
-  if (length == 0.0) return Sphere(a_O, radius_m, optimistic);
-  const int64_t intervals =
-      static_cast<int64_t>(std::ceil(length / (0.5 * window_.grid().voxel_size())));
-  const double n = static_cast<double>(intervals);
-  const double inflated = radius_m + 0.5 * length / n;
-  for (int64_t i = 0; i <= intervals; ++i) {
-    if (!Sphere(a_O + (b_O - a_O) * (static_cast<double>(i) / n), inflated, optimistic)) {
-      return false;
-    }
-  }
-  return true;
+  return voxel::AllSegmentBalls(
+      a_O, b_O, radius_m, 0.5 * window_.grid().voxel_size(),
+      [&](const Eigen::Vector3d& p, double r) { return Sphere(p, r, optimistic); });
 }
 
 bool LayerMapQuery::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {

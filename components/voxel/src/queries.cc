@@ -111,15 +111,22 @@ bool IsSegmentTraversable(const EsdfLayer& layer, const Eigen::Vector3d& a,
   if (!std::isfinite(radius_m) || radius_m < 0.0) Die("map query: segment radius must be finite and >= 0");
   CheckPoint(layer.grid(), a);
   CheckPoint(layer.grid(), b);
+  return AllSegmentBalls(a, b, radius_m, 0.5 * layer.grid().voxel_size(),
+                         [&](const Eigen::Vector3d& p, double r) {
+                           return IsSphereTraversable(layer, p, r, unknown);
+                         });
+}
+
+bool AllSegmentBalls(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius_m,
+                     double max_spacing_m,
+                     const std::function<bool(const Eigen::Vector3d&, double)>& ball) {
   const double length = (b - a).norm();
-  if (length == 0.0) return IsSphereTraversable(layer, a, radius_m, unknown);
-  const double max_spacing = 0.5 * layer.grid().voxel_size();
-  const int64_t intervals = static_cast<int64_t>(std::ceil(length / max_spacing));
+  if (length == 0.0) return ball(a, radius_m);
+  const int64_t intervals = static_cast<int64_t>(std::ceil(length / max_spacing_m));
   const double n = static_cast<double>(intervals);
   const double inflated = radius_m + 0.5 * length / n;
   for (int64_t i = 0; i <= intervals; ++i) {
-    const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(i) / n);
-    if (!IsSphereTraversable(layer, p, inflated, unknown)) return false;
+    if (!ball(a + (b - a) * (static_cast<double>(i) / n), inflated)) return false;
   }
   return true;
 }

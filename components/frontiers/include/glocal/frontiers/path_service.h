@@ -90,8 +90,6 @@ class SubmapsView final : public TraversabilityView {
   };
   // The submaps the index lists at p_O, cached per index cell along a segment.
   const std::vector<Listed>& SubmapsAt(const Eigen::Vector3d& p_O) const;
-  // Sampling intervals of the segment a-b: spacing at most half a voxel.
-  int32_t Intervals(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const;
 
   const std::map<uint32_t, SubmapClearance>& clearances_;
   const std::map<uint32_t, Pose4Dof>& poses_;

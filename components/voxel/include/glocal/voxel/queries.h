@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 
@@ -61,6 +62,14 @@ inline double HalfDiagonal(const Grid& grid) { return 0.5 * std::sqrt(3.0) * gri
 bool IsSphereTraversable(const EsdfLayer& layer, const Eigen::Vector3d& centre, double radius_m,
                          UnknownSpace unknown);
 
+// The balls IsSegmentTraversable checks along a-b: samples evenly at spacing s <= max_spacing_m
+// (both ends included) with radius radius_m + s / 2, or the one ball (a, radius_m) for a
+// zero-length segment. Calls ball(centre, radius) in order until it returns false; returns
+// whether every call returned true. Map views over other layers sample segments with it, so
+// they judge segments exactly as IsSegmentTraversable does.
+bool AllSegmentBalls(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius_m,
+                     double max_spacing_m,
+                     const std::function<bool(const Eigen::Vector3d&, double)>& ball);
 // True if no obstacle voxel centre lies strictly inside the capsule of radius radius_m around
 // the segment a-b. The segment is sampled evenly at spacing s <= voxel_size / 2 (both ends
 // included) and each sample is checked with IsSphereTraversable at radius radius_m + s / 2;
