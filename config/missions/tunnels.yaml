@@ -1,6 +1,7 @@
 # The paper's Tunnels scenario, with place recognition at the central junction, explored
-# autonomously with the paper's tunnels radii (local 1.5 m, global 1.4 m, path following 1.3 m),
-# frontier clusters of at least 200 voxels and 25 m of backtracking (reference §13).
+# autonomously with radii 0.2 m below the paper's tunnels radii (local 1.5 m, global 1.4 m, path
+# following 1.3 m), because our checks are that much stricter (planning/local_planner.h), frontier
+# clusters of at least 200 voxels and 25 m of backtracking (reference §13).
 name: tunnels
 description: the paper's 123 x 106 x 10 m tunnel network, explored autonomously
 seed: 1
@@ -21,14 +22,14 @@ processes:
 components:
   frontiers:
     tracker: {min_cluster_voxels: 200}
-    skeleton: {robot_radius_m: 1.4}
-    path: {robot_radius_m: 1.4, max_start_vertices: 5, linking_max_links: 40}
+    skeleton: {robot_radius_m: 1.2}
+    path: {robot_radius_m: 1.2, max_start_vertices: 5, linking_max_links: 40}
   planning:
     planner: explore
     explore:
-      local: {robot_radius_m: 1.5, sampling_range_m: 9.0}
-      follower: {robot_radius_m: 1.3}
-      guard_radius_m: 1.3
+      local: {robot_radius_m: 1.3, sampling_range_m: 9.0}
+      follower: {robot_radius_m: 1.1}
+      guard_radius_m: 1.1
       backtrack_distance_m: 25.0
   sensing:
     place_recognition:

@@ -436,9 +436,11 @@ TEST(PathSearchDeathTest, InconsistentInputsAbort) {
   const WallsView view;
   const std::vector<Vector3d> goal = {{2, 0, 1}};
   // Built for a smaller robot than the search's.
-  const PathSearch search(PathSearchConfig{}, SkeletonsIn(submaps.skeletons), submaps.poses,
-                          submaps.index, view);
-  EXPECT_DEATH((void)search.FindPath({0, 0, 1}, {0, goal}), "built for radius 1");
+  PathSearchConfig large;
+  large.robot_radius_m = 1.1;
+  const PathSearch search(large, SkeletonsIn(submaps.skeletons), submaps.poses, submaps.index,
+                          view);
+  EXPECT_DEATH((void)search.FindPath({0, 0, 1}, {0, goal}), "built for radius 1 m, below");
   // Indexed with a skeleton but no pose.
   std::map<uint32_t, Pose4Dof> no_poses;
   const PathSearch unposed(PathSearchConfig{}, SkeletonsIn(submaps.skeletons), no_poses,
@@ -562,7 +564,8 @@ TEST(PathSearchTest, RealSkeletonsOfTwoSubmapsAroundACorner) {
   // Every leg but the last is traversable in the global map; the last one is in sight.
   const std::vector<Vector3d> polyline = PolylineO(path, submaps.poses);
   for (size_t i = 1; i + 1 < polyline.size(); ++i) {
-    EXPECT_TRUE(voxel::IsSegmentTraversable(world_esdf, polyline[i - 1], polyline[i], 1.1,
+    EXPECT_TRUE(voxel::IsSegmentTraversable(world_esdf, polyline[i - 1], polyline[i],
+                                            PathSearchConfig{}.robot_radius_m,
                                             voxel::UnknownSpace::kConservative))
         << "leg " << i << ": " << polyline[i - 1].transpose() << " -> " << polyline[i].transpose();
   }
@@ -588,7 +591,7 @@ TEST(PathSearchTest, RealSkeletonsOfTwoSubmapsAroundACorner) {
   const std::vector<Vector3d> service_polyline = PolylineO(*service.path, submaps.poses);
   for (size_t i = 1; i + 1 < service_polyline.size(); ++i) {
     EXPECT_TRUE(voxel::IsSegmentTraversable(world_esdf, service_polyline[i - 1],
-                                            service_polyline[i], 1.1,
+                                            service_polyline[i], PathSearchConfig{}.robot_radius_m,
                                             voxel::UnknownSpace::kConservative))
         << "leg " << i;
   }
@@ -656,7 +659,7 @@ TEST(PathSearchTest, MazeFlightSubmapsCarryAPathBackToTheStart) {
   EXPECT_GE(used.size(), 3u);
   const std::vector<Vector3d> polyline = PolylineO(path, submaps.poses);
   for (size_t i = 1; i + 1 < polyline.size(); ++i) {
-    EXPECT_TRUE(view.SegmentTraversable(polyline[i - 1], polyline[i], 1.1)) << "leg " << i;
+    EXPECT_TRUE(view.SegmentTraversable(polyline[i - 1], polyline[i], PathSearchConfig{}.robot_radius_m)) << "leg " << i;
   }
   // No longer than the way the robot flew (the skeleton may cut corners the route took).
   const double flown = Length(route_O);

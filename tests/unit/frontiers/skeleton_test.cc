@@ -178,7 +178,7 @@ FreeShape Corridor(int width_voxels) { return InBox({0, 0, 0}, {59, width_voxels
 
 TEST(SkeletonTest, StraightCorridorIsOneChainOfTraversableVertices) {
   const SkeletonConfig config;
-  // 3 m wide: the centres clearing 1.1 m plus the margins form a band 3 voxels across.
+  // 3 m wide: the centres clearing 0.9 m plus the margins form a band 5 voxels across.
   const voxel::EsdfLayer esdf = MakeEsdf({0, 0, 0}, {59, 14, 14}, Corridor(15));
   SkeletonStats stats;
   const SkeletonGraph graph = BuildSkeleton(esdf, config, &stats);
@@ -256,6 +256,7 @@ TEST(SkeletonTest, WideRoomIsCoveredWithoutGaps) {
 
 TEST(SkeletonTest, CorridorTooNarrowForTheRadiusHasNoVertices) {
   SkeletonConfig config;
+  config.robot_radius_m = 1.1;
   // 2.2 m wide: the centre line is 1.2 m from the walls' voxel centres, below 1.1 m plus the
   // half-diagonal.
   const voxel::EsdfLayer esdf = MakeEsdf({0, 0, 0}, {59, 10, 14}, Corridor(11));
@@ -299,6 +300,7 @@ TEST(SkeletonTest, BridgesJoinVerticesThatDoNotSeeEachOther) {
   // neighbouring cells' vertices are often more than 1 m apart or out of sight, and only the
   // bridges through adjacent candidates keep the band in one piece.
   SkeletonConfig config;
+  config.robot_radius_m = 1.1;
   config.max_edge_length_m = config.vertex_spacing_m;
   const FreeShape shape = [](const VoxelIndex& v) {
     return v.x() >= 0 && v.x() < 60 && v.z() >= 0 && v.z() < 15 && std::abs(v.x() - v.y()) <= 9;

@@ -112,9 +112,10 @@ struct PathSearchResult {
 };
 
 struct PathSearchConfig {
-  // The robot's radius in the global map (maze 1.1 m, tunnels 1.4 m): start links, links and
+  // The robot's radius in the global map (maze 0.9 m, tunnels 1.2 m; the original's 1.1 / 1.4 m
+  // on surface distances, see planning::LocalPlannerConfig): start links, links and
   // re-checked edges clear it; every skeleton must have been built with at least this radius.
-  double robot_radius_m = 1.1;
+  double robot_radius_m = 0.9;
   double start_max_distance_m = 3.0;
   int32_t max_start_vertices = 20;
   double linking_max_distance_m = 3.0;

@@ -45,10 +45,10 @@
 namespace glocal::frontiers {
 
 struct SkeletonConfig {
-  // Radius of the sphere every vertex and edge must clear (maze 1.1 m; tunnels use 1.4 m). Must
+  // Radius of the sphere every vertex and edge must clear (maze 0.9 m; tunnels use 1.2 m). Must
   // be at least the global path search's radius, or its edges fail the search's own checks
   // (the original's GVD radius 1.0 m vs A* 1.1 m, reference §12 item 10).
-  double robot_radius_m = 1.1;
+  double robot_radius_m = 0.9;
   // Cell edge, rounded to whole voxels (at least one), and the farthest a vertex covers.
   double vertex_spacing_m = 1.0;
   // Longest edge; at least vertex_spacing_m so that neighbouring cells can be joined.

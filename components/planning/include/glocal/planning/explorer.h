@@ -68,8 +68,9 @@ struct ExplorerConfig {
   double backtrack_distance_m = 5.0;  // maze 5, tunnels 25
   double trajectory_spacing_m = 0.5;
   int32_t max_unreachable = 5;
-  // The collision guard checks the line to the target with this radius.
-  double guard_radius_m = 1.0;
+  // The collision guard checks the line to the target with this radius (maze 0.8 m, tunnels
+  // 1.1 m).
+  double guard_radius_m = 0.8;
 
   template <class V>
   void VisitFields(V& v) {

@@ -156,7 +156,11 @@ struct LocalPlannerConfig {
   double max_edge_length_m = 3.0;
   double min_viewpoint_distance_m = 1.0;
   int32_t max_neighbors = 30;
-  double robot_radius_m = 1.1;   // maze 1.1, tunnels 1.5
+  // Radius every edge clears (maze 0.9 m, tunnels 1.3 m). Our checks are stricter than the
+  // original's `d > r` on surface distances by up to 0.3 m (voxel::queries.h: voxel-centre
+  // distances, plus half a voxel diagonal), so 0.9 m here is about its 1.1 m; at 1.1 m the maze's
+  // 2.5 m corridors are closed.
+  double robot_radius_m = 0.9;
   double path_cropping_m = 0.3;  // a blocked steering ray ends this far before where it stops
   int32_t max_rewiring_iterations = 100;
   // Local planning is exhausted when no viewpoint sees more unknown volume than this. 2.4 m^3 is

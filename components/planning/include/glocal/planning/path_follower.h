@@ -26,9 +26,9 @@
 namespace glocal::planning {
 
 struct PathFollowerConfig {
-  // Radius the path's segments are checked with in the window (maze 1.0 m, tunnels 1.3 m; the
-  // global search plans at the larger global radius).
-  double robot_radius_m = 1.0;
+  // Radius the path's segments are checked with in the window (maze 0.8 m, tunnels 1.1 m; the
+  // global search plans at the larger global radius; see LocalPlannerConfig on the values).
+  double robot_radius_m = 0.8;
   // A waypoint this close is reached.
   double arrival_radius_m = 0.3;
 
