@@ -60,6 +60,11 @@ void ExplorerConfig::Validate(ConfigErrors& e) const {
   positive("reached_distance_m", reached_distance_m);
   non_negative("reached_yaw_deg", reached_yaw_deg);
   non_negative("reach_timeout_s", reach_timeout_s);
+  non_negative("handover_distance_m", handover_distance_m);
+  non_negative("handover_yaw_deg", handover_yaw_deg);
+  e.Check(std::isfinite(handover_max_turn_deg) && handover_max_turn_deg >= 0.0 &&
+              handover_max_turn_deg <= 180.0,
+          "handover_max_turn_deg", handover_max_turn_deg, "must be in [0, 180]");
   e.Check(min_local_steps >= 1, "min_local_steps", min_local_steps, "must be >= 1");
   non_negative("reconsideration_s", reconsideration_s);
   positive("path_response_timeout_s", path_response_timeout_s);
@@ -118,6 +123,7 @@ void Explorer::ResetLocal(const Pose4Dof& T_O_B) {
   local_.Reset(T_O_B.position(), T_O_B.yaw());
   target_.reset();
   pending_reversal_.reset();
+  approach_updated_ = false;
   local_steps_ = 0;
   reset_pending_ = false;
   state_ = ExplorerState::kLocal;
@@ -132,6 +138,31 @@ bool Explorer::Reached(const Pose4Dof& T_O_B, const SimTime& now) const {
   }
   const double timeout = config_.reach_timeout_s + target_->distance_m / config_.speed_mps;
   return (now - target_->set_off).seconds() > timeout;
+}
+
+std::optional<LocalTarget> Explorer::HandOver(const Pose4Dof& T_O_B, const MapQuery& map) {
+  // Anything but flying on (asking for a path, holding to reconsider a reversal, holding while
+  // expanding) is decided at the viewpoint itself, so the robot never stops between two.
+  if (local_steps_ < config_.min_local_steps || local_.Exhausted(map.grid().voxel_size())) {
+    return std::nullopt;
+  }
+  std::optional<LocalTarget> next = local_.NextTarget();
+  if (!next || next->backtracks) return std::nullopt;
+  const Eigen::Vector3d at = target_->pose_O.position();
+  const Eigen::Vector3d in = at - T_O_B.position();
+  const Eigen::Vector3d out = next->position_O - at;
+  // A sharp corner cut at speed would leave the checked edges.
+  if (in.dot(out) < std::cos(config_.handover_max_turn_deg * kDegToRad) * in.norm() * out.norm()) {
+    return std::nullopt;
+  }
+  return next;
+}
+
+bool Explorer::NearlyReached(const Pose4Dof& T_O_B) const {
+  if (!target_) return false;
+  const double distance = (target_->pose_O.position() - T_O_B.position()).norm();
+  const double yaw = std::abs(WrapAngle(target_->pose_O.yaw() - T_O_B.yaw()));
+  return distance <= config_.handover_distance_m && yaw <= config_.handover_yaw_deg * kDegToRad;
 }
 
 ExplorerOutput Explorer::FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
@@ -211,13 +242,32 @@ ExplorerOutput Explorer::Local(const ExplorerInput& input, const MapQuery& map) 
   local_.Expand(map, gain);
   ++local_steps_;
   if (target_ && !Reached(input.T_O_B, input.now)) {
+    if (!approach_updated_ && NearlyReached(input.T_O_B)) {
+      // On the approach: what the window saw meanwhile changes edges and gains, and if the next
+      // viewpoint is a plain continuation the robot flies on to it without stopping.
+      approach_updated_ = true;
+      local_.UpdateCollisions(map);
+      local_.UpdateGains(gain);
+      if (std::optional<LocalTarget> next = HandOver(input.T_O_B, map)) {
+        approach_updated_ = false;
+        local_.Advance(next->id);
+        ++stats_.local_targets;
+        ++stats_.handovers;
+        return FlyTo(Pose4Dof(next->position_O, next->yaw), input.now, input.T_O_B,
+                     "local: flying to a viewpoint");
+      }
+    }
     return FlyTo(target_->pose_O, input.now, input.T_O_B, "local: flying to a viewpoint");
   }
   if (target_) {
-    // Arrived: what the window saw meanwhile changes edges and gains.
+    // Arrived: what the window saw meanwhile changes edges and gains (unless that was done on
+    // the approach).
     target_.reset();
-    local_.UpdateCollisions(map);
-    local_.UpdateGains(gain);
+    if (!approach_updated_) {
+      local_.UpdateCollisions(map);
+      local_.UpdateGains(gain);
+    }
+    approach_updated_ = false;
   }
   if (local_steps_ >= config_.min_local_steps &&
       local_.Exhausted(map.grid().voxel_size())) {

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <iostream>
 #include <map>
+#include <numbers>
 #include <vector>
 
 #include "fake_map.h"
@@ -11,6 +15,8 @@ namespace glocal::planning {
 namespace {
 
 using Eigen::Vector3d;
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // A fully observed, empty 80 x 80 x 4 m hall (beyond the lidar range all round): nothing to
 // see, so local planning is exhausted as soon as it may be.
@@ -140,6 +146,71 @@ TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
   EXPECT_EQ(run.explorer.stats().guard_stops, 1u);
   EXPECT_EQ(run.explorer.state(), ExplorerState::kLocal);
   EXPECT_LT(out.target_O.position().x(), 4.0 - 1.0);
+}
+
+// A 4 m wide, 3 m tall corridor along +x, observed 3 m ahead of the farthest point the robot
+// reached (a crude sensor), flown by a vehicle that moves at most 0.1 m per step and turns at
+// once. Returns the explorer's stats after `steps` steps; every handover (a new local target
+// while the previous one is farther than reached_distance_m) is checked on the way.
+ExplorerStats FlyTheCorridor(const ExplorerConfig& config, int steps) {
+  test::FakeMap map;
+  map.AddObstacle({-10.0, -10.0, -5.0}, {100.0, -2.0, 5.0});
+  map.AddObstacle({-10.0, 2.0, -5.0}, {100.0, 10.0, 5.0});
+  map.AddObstacle({-10.0, -10.0, -5.0}, {100.0, 10.0, -1.5});
+  map.AddObstacle({-10.0, -10.0, 1.5}, {100.0, 10.0, 5.0});
+  map.AddObstacle({-10.0, -10.0, -5.0}, {-2.0, 10.0, 5.0});
+  Explorer explorer(config, 1);
+  Pose4Dof pose;
+  SimTime now = SimTime::Zero();
+  const std::map<uint32_t, Pose4Dof> poses;
+  bool has_target = false;
+  Vector3d target = Vector3d::Zero();
+  double reached_x = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    reached_x = std::max(reached_x, pose.position().x());
+    map.ClearObserved();
+    map.AddObserved({-10.0, -10.0, -5.0}, {reached_x + 3.0, 10.0, 5.0});
+    map.SetClearingSphere(pose.position(), config.clearing_radius_m);
+    const ExplorerOutput out =
+        explorer.Step({.now = now, .T_O_B = pose, .submap_poses = &poses, .answers = {}}, map);
+    now += SimTime::FromSeconds(0.1);
+    if (out.hold) {
+      has_target = false;
+      continue;
+    }
+    const Vector3d next = out.target_O.position();
+    if (has_target && next != target && explorer.state() == ExplorerState::kLocal &&
+        (target - pose.position()).norm() > config.reached_distance_m) {
+      EXPECT_LE((target - pose.position()).norm(), config.handover_distance_m + 1e-9);
+      const Vector3d in = target - pose.position();
+      const Vector3d out_dir = next - target;
+      EXPECT_GE(in.dot(out_dir),
+                std::cos(config.handover_max_turn_deg * kDegToRad) * in.norm() * out_dir.norm() -
+                    1e-9)
+          << "a handover turned too sharply at step " << i;
+    }
+    has_target = true;
+    target = next;
+    const Vector3d step = next - pose.position();
+    const Vector3d moved = step.norm() <= 0.1 ? step : Vector3d(0.1 * step.normalized());
+    pose = Pose4Dof(pose.position() + moved, out.target_O.yaw());
+  }
+  return explorer.stats();
+}
+
+TEST(Explorer, PicksTheNextViewpointOnTheApproachWithoutCuttingSharpCorners) {
+  ExplorerConfig config;
+  const ExplorerStats through = FlyTheCorridor(config, 300);
+  EXPECT_GT(through.local_targets, 5u);
+  EXPECT_GT(through.handovers, 0u);
+  EXPECT_LE(through.handovers, through.local_targets);
+  config.handover_distance_m = 0.0;  // stop at every viewpoint
+  const ExplorerStats stopping = FlyTheCorridor(config, 300);
+  EXPECT_GT(stopping.local_targets, 5u);
+  EXPECT_EQ(stopping.handovers, 0u);
+  std::cout << "corridor, 30 s: " << through.local_targets << " local targets, "
+            << through.handovers << " handed over; without handover " << stopping.local_targets
+            << std::endl;
 }
 
 TEST(Explorer, ConfigValidationNamesTheField) {

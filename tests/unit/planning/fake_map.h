@@ -5,7 +5,8 @@
 // obstacle box, free when it lies in an observed box and in no obstacle, unknown otherwise
 // (obstacles are known only where observed). Distances are exact distances to the nearest
 // obstacle box. Collision checks follow MapQuery's rules (unobserved centres only inside the
-// clearing sphere), segments sampled every centimetre.
+// clearing sphere; outside it a ball must also lie inside one observed box), segments sampled
+// every centimetre.
 
 #include <optional>
 #include <vector>
@@ -23,6 +24,7 @@ class FakeMap final : public MapQuery {
 
   void AddObstacle(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
   void AddObserved(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+  void ClearObserved() { observed_.clear(); }
   void SetClearingSphere(const Eigen::Vector3d& centre, double radius);
 
   bool Observed(const Eigen::Vector3d& p) const;

@@ -219,6 +219,7 @@ class ExploreNode final : public transport::Node {
             {"replans", s.replans},
             {"backtracks", s.backtracks},
             {"guard_stops", s.guard_stops},
+            {"handovers", s.handovers},
             {"gain_evaluations", s.gain_evaluations},
             {"samples_drawn", l.samples_drawn},
             {"samples_accepted", l.samples_accepted},

@@ -58,6 +58,14 @@ struct ExplorerConfig {
   double reached_distance_m = 0.3;
   double reached_yaw_deg = 5.0;
   double reach_timeout_s = 2.0;
+  // Local planning updates edges and gains this close to the current viewpoint (and within
+  // handover_yaw_deg of its yaw) and, if the best next viewpoint continues the flight (not a
+  // reversal, turning by at most handover_max_turn_deg: cutting a sharp corner at speed would
+  // leave the checked edges), flies on to it instead of braking to a stop. Everything else is
+  // decided at the viewpoint. 0 m: always stop at the viewpoint.
+  double handover_distance_m = 0.6;
+  double handover_yaw_deg = 20.0;
+  double handover_max_turn_deg = 45.0;
   // Local planning gives up on a graph this many steps old without any target, and expands at
   // least this many steps after a reset before it may call itself exhausted.
   int32_t min_local_steps = 10;
@@ -85,6 +93,11 @@ struct ExplorerConfig {
     v("reached_yaw_deg", reached_yaw_deg, "... and within this yaw");
     v("reach_timeout_s", reach_timeout_s,
       "a target counts as reached after this plus the distance over the speed");
+    v("handover_distance_m", handover_distance_m,
+      "the next viewpoint is picked this close to the current one (0: stop at each)");
+    v("handover_yaw_deg", handover_yaw_deg, "... and within this yaw of it");
+    v("handover_max_turn_deg", handover_max_turn_deg,
+      "a next edge turning more than this is taken only on arrival");
     v("min_local_steps", min_local_steps,
       "steps of expansion after a reset before local planning may end");
     v("reconsideration_s", reconsideration_s,
@@ -141,6 +154,7 @@ struct ExplorerStats {
   uint64_t replans = 0;
   uint64_t backtracks = 0;
   uint64_t guard_stops = 0;
+  uint64_t handovers = 0;  // local targets taken before the previous one was reached
   uint64_t gain_evaluations = 0;
 };
 
@@ -175,6 +189,9 @@ class Explorer {
                        std::string reason);
   ExplorerOutput Hold(const Pose4Dof& T_O_B, std::string reason) const;
   bool Reached(const Pose4Dof& T_O_B, const SimTime& now) const;
+  bool NearlyReached(const Pose4Dof& T_O_B) const;
+  // The next local target if the robot may fly on to it from the approach to target_.
+  std::optional<LocalTarget> HandOver(const Pose4Dof& T_O_B, const MapQuery& map);
   std::vector<PathWaypoint> BacktrackWaypoints() const;
   void Remember(const Eigen::Vector3d& p_O);
 
@@ -184,6 +201,8 @@ class Explorer {
   ExplorerState state_ = ExplorerState::kLocal;
   std::optional<Target> target_;
   std::optional<LocalTarget> pending_reversal_;
+  // Edges and gains were updated on the approach to target_ (the handover declined).
+  bool approach_updated_ = false;
   SimTime reversal_since_;
   int32_t local_steps_ = 0;
   bool reset_pending_ = true;
