@@ -65,6 +65,21 @@ MeanStd Aggregate(const std::vector<double>& v) {
   return m;
 }
 
+// A summary value by key; a dotted key reads nested objects ("cpu_core_fraction.planning").
+// Null where any part is missing.
+nlohmann::json SummaryValue(const nlohmann::json& summary, const std::string& key) {
+  const nlohmann::json* node = &summary;
+  size_t begin = 0;
+  while (true) {
+    const size_t dot = key.find('.', begin);
+    const std::string part = key.substr(begin, dot == std::string::npos ? dot : dot - begin);
+    if (!node->is_object() || !node->contains(part)) return nlohmann::json();
+    node = &(*node)[part];
+    if (dot == std::string::npos) return *node;
+    begin = dot + 1;
+  }
+}
+
 // The metric table: per group and metric, mean +- std over the runs that have the value (runs
 // where it is null, e.g. a drift that was never reached, are counted as missing), beside the
 // reference when there is one.
@@ -78,7 +93,7 @@ nlohmann::json MetricTable(
     for (const auto& metric : config.metrics) {
       std::vector<double> values;
       for (const auto* r : members) {
-        const nlohmann::json& v = (*r)["summary"].value(metric, nlohmann::json());
+        const nlohmann::json v = SummaryValue((*r)["summary"], metric);
         if (v.is_number()) values.push_back(v.get<double>());
         if (v.is_boolean()) values.push_back(v.get<bool>() ? 1.0 : 0.0);
       }

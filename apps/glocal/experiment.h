@@ -41,7 +41,7 @@ struct ExperimentConfig {
   std::vector<std::string> set;     // key.path=value overrides for every run
   bool single_process = false;
   // summary.json keys aggregated per (mission, drift) group as mean +- std into <table>.json
-  // and <table>.md.
+  // and <table>.md; a dotted key reads a nested value (cpu_core_fraction.planning).
   std::vector<std::string> metrics = {"coverage_percent",
                                       "coverage_reachable_percent",
                                       "t50_s",

@@ -6,3 +6,5 @@ missions:
 seeds: [1, 2, 3]
 set:
   - clock.duration_s=5
+# A nested summary value by its dotted key.
+metrics: [sim_s, cpu_core_fraction.relay_sink]

@@ -31,12 +31,10 @@ std::optional<double> LayerMapQuery::WindowDistance(const Eigen::Vector3d& p_O) 
 bool LayerMapQuery::Sphere(const Eigen::Vector3d& p_O, double radius_m, bool optimistic) const {
   if (!p_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) return false;
   const voxel::EsdfVoxel* v = window_.FindVoxel(window_.grid().VoxelOf(p_O));
-  const bool blind_zone =
-      clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
-  if (v == nullptr || v->state == voxel::VoxelState::kUnknown) return optimistic || blind_zone;
-  const double needed = radius_m + voxel::HalfDiagonal(window_.grid());
-  const double distance = optimistic || blind_zone ? v->distance_m : v->conservative_distance_m;
-  return distance >= needed;
+  if (v == nullptr || v->state == voxel::VoxelState::kUnknown) {
+    return optimistic || (clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_);
+  }
+  return static_cast<double>(v->distance_m) >= radius_m + voxel::HalfDiagonal(window_.grid());
 }
 
 bool LayerMapQuery::Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,

@@ -16,6 +16,7 @@ namespace {
 // A rewiring switch must beat the current active edge by this relative margin, so rounding
 // noise between equal tours never flips edges back and forth.
 constexpr double kSwitchMargin = 1e-9;
+constexpr double kDegToRad = std::numbers::pi / 180.0;
 // Gain volumes equal to the threshold up to rounding do not exceed it.
 constexpr double kThresholdTolerance = 1e-9;
 
@@ -388,6 +389,9 @@ void LocalPlannerConfig::Validate(ConfigErrors& e) const {
   e.Check(max_rewiring_iterations >= 0, "max_rewiring_iterations", max_rewiring_iterations,
           "must be >= 0");
   e.Check(samples_per_step >= 1, "samples_per_step", samples_per_step, "must be >= 1");
+  e.Check(std::isfinite(max_edge_elevation_deg) && max_edge_elevation_deg > 0.0 &&
+              max_edge_elevation_deg <= 90.0,
+          "max_edge_elevation_deg", max_edge_elevation_deg, "must be in (0, 90]");
 }
 
 LocalPlanner::LocalPlanner(const LocalPlannerConfig& config, uint64_t seed)
@@ -442,7 +446,15 @@ bool LocalPlanner::Sample(ViewpointGraph& graph, const MapQuery& map, const Gain
   const Eigen::Vector3d o = graph.viewpoint(origin).position_O;
   const double goal_distance = std::sqrt(origin_distance2);
   if (goal_distance < config_.min_edge_length_m) return false;
-  const Eigen::Vector3d direction = (goal - o) / goal_distance;
+  Eigen::Vector3d direction = (goal - o) / goal_distance;
+  const double max_climb = std::sin(config_.max_edge_elevation_deg * kDegToRad);
+  if (std::abs(direction.z()) > max_climb) {
+    const double horizontal = direction.head<2>().norm();
+    // Straight up or down: no horizontal direction to flatten towards.
+    if (horizontal < 1e-9) return false;
+    direction.head<2>() *= std::sqrt(1.0 - max_climb * max_climb) / horizontal;
+    direction.z() = std::copysign(max_climb, direction.z());
+  }
   const double length = std::min(goal_distance, config_.max_edge_length_m);
 
   // How far the robot's ball gets along the ray: checking prefixes is all a boolean segment

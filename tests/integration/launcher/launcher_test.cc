@@ -295,6 +295,15 @@ TEST(LauncherExperiment, ThreeSeedsRunInParallelAndDiffer) {
   }
   EXPECT_EQ(hashes.size(), 3u) << "the three seeds must give three different sink hashes";
 
+  // The metric table aggregates a top-level and a nested (dotted) summary value over the runs.
+  const nlohmann::json table = ReadJson(out / "table.json");
+  ASSERT_TRUE(table.is_object() && table.size() == 1u) << table.dump(2);
+  const auto& row = table.begin().value();
+  EXPECT_EQ(row["sim_s"].value("n", 0), 3) << row.dump(2);
+  EXPECT_NEAR(row["sim_s"].value("mean", 0.0), 5.0, 0.2) << row.dump(2);
+  EXPECT_EQ(row["cpu_core_fraction.relay_sink"].value("n", 0), 3) << row.dump(2);
+  EXPECT_GT(row["cpu_core_fraction.relay_sink"].value("mean", 0.0), 0.0) << row.dump(2);
+
   const auto rows = ParseCsv(ReadFile(out / "runs.csv"));
   ASSERT_EQ(rows.size(), 4u) << "runs.csv: a header and one row per run";
   const auto& header = rows[0];

@@ -34,16 +34,10 @@ double FakeMap::DistanceToObstacles(const Eigen::Vector3d& p) const {
 
 bool FakeMap::Sphere(const Eigen::Vector3d& p, double radius, bool optimistic) const {
   if (!p.allFinite()) return false;
-  const bool blind_zone = clearing_centre_ && (p - *clearing_centre_).norm() <= clearing_radius_;
-  if (!Observed(p)) return optimistic || blind_zone;
-  if (DistanceToObstacles(p) < radius) return false;
-  if (optimistic || blind_zone) return true;
-  // Unknown space is an obstacle: the ball must lie inside one observed box (stricter than the
-  // union where a ball straddles boxes; the tests' observed regions are single boxes).
-  return std::any_of(observed_.begin(), observed_.end(), [&](const Eigen::AlignedBox3d& b) {
-    return b.contains(p) && ((p - b.min()).minCoeff() >= radius) &&
-           ((b.max() - p).minCoeff() >= radius);
-  });
+  if (!Observed(p)) {
+    return optimistic || (clearing_centre_ && (p - *clearing_centre_).norm() <= clearing_radius_);
+  }
+  return DistanceToObstacles(p) >= radius;
 }
 
 bool FakeMap::Segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,

@@ -5,8 +5,7 @@
 // obstacle box, free when it lies in an observed box and in no obstacle, unknown otherwise
 // (obstacles are known only where observed). Distances are exact distances to the nearest
 // obstacle box. Collision checks follow MapQuery's rules (unobserved centres only inside the
-// clearing sphere; outside it a ball must also lie inside one observed box), segments sampled
-// every centimetre.
+// clearing sphere), segments sampled every centimetre.
 
 #include <optional>
 #include <vector>

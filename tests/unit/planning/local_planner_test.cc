@@ -279,6 +279,27 @@ TEST(LocalPlannerTest, SampledGraphRespectsTheConfig) {
   }
 }
 
+TEST(LocalPlannerTest, SteeringRaysClimbNoSteeperThanTheLimit) {
+  const test::FakeMap map = Room();
+  // The room leaves 2.2 m of height to the robot's ball: without a limit the graph spreads over
+  // it; with an (almost) flat limit every viewpoint stays at the root's height.
+  const auto highest = [&map](double max_elevation_deg) {
+    LocalPlannerConfig config;
+    config.max_edge_elevation_deg = max_elevation_deg;
+    LocalPlanner planner(config, 7);
+    planner.Reset(Vector3d::Zero(), 0.0);
+    for (int i = 0; i < 60; ++i) planner.Expand(map, GainRisingWithX);
+    EXPECT_GT(planner.graph().size(), 20u);
+    double z = 0.0;
+    for (ViewpointId v = 0; v < planner.graph().size(); ++v) {
+      z = std::max(z, std::abs(planner.graph().viewpoint(v).position_O.z()));
+    }
+    return z;
+  };
+  EXPECT_GT(highest(90.0), 0.5);
+  EXPECT_LT(highest(1e-6), 1e-3);
+}
+
 TEST(LocalPlannerTest, SameSeedSameGraphOtherSeedOtherGraph) {
   const test::FakeMap map = Room();
   LocalPlanner first = Expanded(map, 7, 20);

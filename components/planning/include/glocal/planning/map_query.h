@@ -6,15 +6,18 @@
 //
 // Collision checks trust the sliding window only: it is drift-free around the robot, while the
 // submaps and the local area may be misaligned by drift. A ball is traversable when the window
-// observed the voxel containing its centre and that voxel's conservative ESDF distance (unknown
-// space counted as an obstacle) is at least the radius plus half the voxel diagonal, as
-// voxel::IsSphereTraversable judges it under kConservative. Inside the clearing sphere around
-// the robot (the lidar's blind zone: reference §5, clearing radius 1.1 m) unknown space is not an
-// obstacle: there a ball needs only the ESDF distance with unknown space counted as free, or no
-// observation of its centre at all. (The original judged every ball on the free-space distance,
-// so a viewpoint under a ceiling the lidar had not seen yet passed: at our 0.9 m maze radius
-// that let the robot climb into the maze's ceiling.) Segments are sampled as
-// voxel::IsSegmentTraversable samples them.
+// observed the voxel containing its centre and that voxel's ESDF distance (unknown space counted
+// as free) is at least the radius plus half the voxel diagonal, as voxel::IsSphereTraversable
+// judges it; where the window has not observed the centre, only inside the clearing sphere
+// around the robot (the lidar's blind zone: reference §5, clearing radius 1.1 m). Segments are
+// sampled as voxel::IsSegmentTraversable samples them.
+//
+// Unknown space inside a ball whose centre is observed does not count. Counting it (the
+// conservative ESDF) was tried and stalls the robot: the lidar, pitched 15 degrees down, sees
+// only 7.5 degrees above the horizon ahead, so the space above the flight level ahead is unknown
+// until the robot has passed it. The price is that an unseen ceiling does not stop a viewpoint;
+// the local planner therefore limits how steeply its edges climb
+// (LocalPlannerConfig::max_edge_elevation_deg).
 //
 // Gains look at the window first and the local area where the window has not observed a voxel.
 
@@ -39,8 +42,8 @@ class MapQuery {
   // A ball of radius_m can move along the segment from a_O to b_O.
   virtual bool SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                   double radius_m) const = 0;
-  // The same with every sample whose voxel the window has not observed accepted and unknown
-  // space counted as free everywhere: nothing the window knows is in the way. For flying back into space the window no longer holds (global
+  // The same with every sample whose voxel the window has not observed accepted: nothing the
+  // window knows is in the way. For flying back into space the window no longer holds (global
   // paths); the window fills in ahead of the robot and the collision guard re-checks.
   virtual bool SegmentTraversableOptimistic(const Eigen::Vector3d& a_O,
                                             const Eigen::Vector3d& b_O,
