@@ -68,7 +68,8 @@ double SubmapClearance::Clearance(const voxel::VoxelIndex& v) const {
 bool SubmapClearance::Occupied(const voxel::VoxelIndex& v) const { return Code(v) == kOccupied; }
 
 size_t SubmapClearance::MemoryBytes() const {
-  return codes_.size() * (static_cast<size_t>(grid_.voxels_per_block()) + sizeof(voxel::BlockIndex)) +
+  return codes_.size() *
+             (static_cast<size_t>(grid_.voxels_per_block()) + sizeof(voxel::BlockIndex)) +
          levels_.size() * sizeof(float);
 }
 
@@ -105,10 +106,9 @@ bool SubmapsView::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Ve
   // As voxel::IsSegmentTraversable, to the bit: its balls, each judged on the voxel containing
   // its centre with the half diagonal added.
   const double h = voxel::HalfDiagonal(grid_);
-  return voxel::AllSegmentBalls(a_O, b_O, radius_m, 0.5 * grid_.voxel_size(),
-                                [&](const Eigen::Vector3d& p, double r) {
-                                  return ClearanceAt(p) >= r + h;
-                                });
+  return voxel::AllSegmentBalls(
+      a_O, b_O, radius_m, 0.5 * grid_.voxel_size(),
+      [&](const Eigen::Vector3d& p, double r) { return ClearanceAt(p) >= r + h; });
 }
 
 bool SubmapsView::Visible(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) const {
@@ -162,6 +162,12 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
     answer.status = PathStatus::kUnreachable;
     answer.reason = frontiers == nullptr ? "no frontier set computed yet"
                                          : "no submap yet: the frontiers are not known";
+    return answer;
+  }
+  if (frontiers->clusters.empty() && !frontiers->explored()) {
+    PathAnswer answer;
+    answer.status = PathStatus::kUnreachable;
+    answer.reason = "the submaps hold no frontier candidate yet";
     return answer;
   }
   if (frontiers->explored()) {

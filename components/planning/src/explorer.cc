@@ -104,8 +104,9 @@ void Explorer::Remember(const Eigen::Vector3d& p_O) {
   }
   trajectory_O_.push_back(p_O);
   if (trajectory_O_.size() > kMaxTrajectoryPoints) {
-    trajectory_O_.erase(trajectory_O_.begin(),
-                        trajectory_O_.begin() + static_cast<std::ptrdiff_t>(kMaxTrajectoryPoints / 2));
+    trajectory_O_.erase(
+        trajectory_O_.begin(),
+        trajectory_O_.begin() + static_cast<std::ptrdiff_t>(kMaxTrajectoryPoints / 2));
   }
 }
 
@@ -204,12 +205,11 @@ ExplorerOutput Explorer::Step(const ExplorerInput& input, const MapQuery& map) {
   if (reset_pending_) ResetLocal(input.T_O_B);
 
   // The collision guard: nothing the window knows may lie on the way to the target.
-  const bool flying = target_ && (state_ == ExplorerState::kLocal ||
-                                  state_ == ExplorerState::kGlobal ||
-                                  state_ == ExplorerState::kBacktracking);
-  if (flying && !map.SegmentTraversableOptimistic(input.T_O_B.position(),
-                                                  target_->pose_O.position(),
-                                                  config_.guard_radius_m)) {
+  const bool flying =
+      target_ && (state_ == ExplorerState::kLocal || state_ == ExplorerState::kGlobal ||
+                  state_ == ExplorerState::kBacktracking);
+  if (flying && !map.SegmentTraversableOptimistic(
+                    input.T_O_B.position(), target_->pose_O.position(), config_.guard_radius_m)) {
     ++stats_.guard_stops;
     const Eigen::Vector3d safe = SafestNearby(map, input.T_O_B.position());
     ResetLocal(Pose4Dof(safe, input.T_O_B.yaw()));
@@ -269,8 +269,7 @@ ExplorerOutput Explorer::Local(const ExplorerInput& input, const MapQuery& map) 
     }
     approach_updated_ = false;
   }
-  if (local_steps_ >= config_.min_local_steps &&
-      local_.Exhausted(map.grid().voxel_size())) {
+  if (local_steps_ >= config_.min_local_steps && local_.Exhausted(map.grid().voxel_size())) {
     replans_ = 0;
     return Request(input, "no viewpoint sees significant unknown volume");
   }

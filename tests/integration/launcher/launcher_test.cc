@@ -396,9 +396,8 @@ TEST(LauncherCompose, MatchesTheCommittedFileAndTheLaunchersCommands) {
       services.push_back(service.first.as<std::string>());
       commands.push_back(service.second["command"].as<std::vector<std::string>>());
     }
-    ASSERT_EQ(services,
-              (std::vector<std::string>{"sensing", "sliding_window", "submaps", "frontiers",
-                                        "planning", "evaluation"}));
+    ASSERT_EQ(services, (std::vector<std::string>{"sensing", "sliding_window", "submaps",
+                                                  "frontiers", "planning", "evaluation"}));
     for (size_t i = 0; i < commands.size(); ++i) {
       std::vector<std::string> expected = launcher_commands[i];
       ASSERT_FALSE(expected.empty());

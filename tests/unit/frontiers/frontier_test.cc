@@ -242,6 +242,19 @@ TEST(FrontierTracker, SmallClustersAreDroppedAndAnEmptySetMeansExplored) {
   EXPECT_TRUE(set.explored());
 }
 
+TEST(FrontierTracker, SubmapsWithoutCandidatesAreNotExplored) {
+  FrontierTracker tracker(FrontierTrackerConfig{});
+  // Nothing observed as free (a box of occupied voxels): no candidate, so nothing is known of
+  // the world.
+  const voxel::Submap solid = MakeSubmap(3, At(0, 0, 0), {0, 0, 0}, {4, 4, 4},
+                                         [](const VoxelIndex&) { return Cell::kOccupied; });
+  ASSERT_TRUE(tracker.AddSubmap(ComputeSubmapFrontiers(solid, CandidateConfig{})).ok());
+  const FrontierSet set = tracker.Update(nullptr);
+  EXPECT_EQ(set.candidates, 0u);
+  EXPECT_TRUE(set.clusters.empty());
+  EXPECT_FALSE(set.explored());
+}
+
 TEST(FrontierTracker, SameSubmapsInAnyOrderGiveTheSameSet) {
   std::vector<voxel::Submap> submaps;
   for (uint32_t i = 0; i < 6; ++i) {

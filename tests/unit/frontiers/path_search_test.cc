@@ -584,8 +584,8 @@ TEST(PathSearchTest, RealSkeletonsOfTwoSubmapsAroundACorner) {
   clearances.emplace(0, SubmapClearance(esdf0));
   clearances.emplace(1, SubmapClearance(esdf1));
   const SubmapsView submaps_view(clearances, submaps.poses, submaps.index, submaps.grid);
-  const PathSearch service_search(PathSearchConfig{}, SkeletonsIn(submaps.skeletons),
-                                  submaps.poses, submaps.index, submaps_view);
+  const PathSearch service_search(PathSearchConfig{}, SkeletonsIn(submaps.skeletons), submaps.poses,
+                                  submaps.index, submaps_view);
   const PathSearchResult service = service_search.FindPath(start, {1, goal_points});
   ASSERT_TRUE(service.ok()) << service.reason;
   const std::vector<Vector3d> service_polyline = PolylineO(*service.path, submaps.poses);
@@ -659,7 +659,9 @@ TEST(PathSearchTest, MazeFlightSubmapsCarryAPathBackToTheStart) {
   EXPECT_GE(used.size(), 3u);
   const std::vector<Vector3d> polyline = PolylineO(path, submaps.poses);
   for (size_t i = 1; i + 1 < polyline.size(); ++i) {
-    EXPECT_TRUE(view.SegmentTraversable(polyline[i - 1], polyline[i], PathSearchConfig{}.robot_radius_m)) << "leg " << i;
+    EXPECT_TRUE(
+        view.SegmentTraversable(polyline[i - 1], polyline[i], PathSearchConfig{}.robot_radius_m))
+        << "leg " << i;
   }
   // No longer than the way the robot flew (the skeleton may cut corners the route took).
   const double flown = Length(route_O);

@@ -282,9 +282,9 @@ TEST(AnswerPathRequest, SaysWhyWhenThereIsNoPath) {
   PathAnswer a = AnswerPathRequest({.start_O = {nan, 0.0, 0.0}}, &set, 1, line.search);
   EXPECT_EQ(a.status, PathStatus::kRejected);
   EXPECT_EQ(a.reason, "the start is not finite");
-  a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}, .to_closest_frontier = false,
-                         .goal_O = {0.0, nan, 0.0}},
-                        &set, 1, line.search);
+  a = AnswerPathRequest(
+      {.start_O = {0.2, 1.5, 1.5}, .to_closest_frontier = false, .goal_O = {0.0, nan, 0.0}}, &set,
+      1, line.search);
   EXPECT_EQ(a.status, PathStatus::kRejected);
   EXPECT_EQ(a.reason, "the goal is not finite");
   // No set yet, or no submap: not known, not "explored".
@@ -294,8 +294,14 @@ TEST(AnswerPathRequest, SaysWhyWhenThereIsNoPath) {
   const FrontierSet empty;
   a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}}, &empty, 0, line.search);
   EXPECT_EQ(a.status, PathStatus::kUnreachable);
-  // Checked with submaps and empty: explored.
+  // Checked with submaps that hold no candidate at all: nothing is known yet either.
   a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}}, &empty, 1, line.search);
+  EXPECT_EQ(a.status, PathStatus::kUnreachable);
+  EXPECT_EQ(a.reason, "the submaps hold no frontier candidate yet");
+  // Checked, with candidates, and every one observed or in a small cluster: explored.
+  FrontierSet checked;
+  checked.candidates = 26;
+  a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}}, &checked, 1, line.search);
   EXPECT_EQ(a.status, PathStatus::kNoFrontierLeft);
   // Far from every vertex: no start, with the search's reason.
   a = AnswerPathRequest({.start_O = {40.0, 1.5, 1.5}}, &set, 1, line.search);

@@ -56,7 +56,8 @@ struct Flight {
   }
 };
 
-PathAnswer Answer(uint64_t id, PathAnswer::Status status, std::vector<PathWaypoint> waypoints = {}) {
+PathAnswer Answer(uint64_t id, PathAnswer::Status status,
+                  std::vector<PathWaypoint> waypoints = {}) {
   PathAnswer a;
   a.request_id = id;
   a.status = status;
@@ -135,7 +136,8 @@ TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
   Flight run;
   const uint64_t id = run.UntilRequest(map);
   ASSERT_NE(id, 0u);
-  run.Step(map, {Answer(id, PathAnswer::Status::kFound, {{std::nullopt, Vector3d(8.0, 0.0, 0.0)}})});
+  run.Step(map,
+           {Answer(id, PathAnswer::Status::kFound, {{std::nullopt, Vector3d(8.0, 0.0, 0.0)}})});
   // A wall appears across the way before the robot sets off.
   test::FakeMap blocked = map;
   blocked.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
@@ -184,9 +186,9 @@ ExplorerStats FlyTheCorridor(const ExplorerConfig& config, int steps) {
       EXPECT_LE((target - pose.position()).norm(), config.handover_distance_m + 1e-9);
       const Vector3d in = target - pose.position();
       const Vector3d out_dir = next - target;
-      EXPECT_GE(in.dot(out_dir),
-                std::cos(config.handover_max_turn_deg * kDegToRad) * in.norm() * out_dir.norm() -
-                    1e-9)
+      EXPECT_GE(
+          in.dot(out_dir),
+          std::cos(config.handover_max_turn_deg * kDegToRad) * in.norm() * out_dir.norm() - 1e-9)
           << "a handover turned too sharply at step " << i;
     }
     has_target = true;

@@ -66,8 +66,8 @@ PathAnswer FromWire(const frontier_msgs::GlobalPathResponse& r) {
       break;
   }
   for (const auto& w : r.waypoints()) {
-    a.waypoints.push_back(
-        {w.submap_id(), Eigen::Vector3d(w.position_M().x(), w.position_M().y(), w.position_M().z())});
+    a.waypoints.push_back({w.submap_id(), Eigen::Vector3d(w.position_M().x(), w.position_M().y(),
+                                                          w.position_M().z())});
   }
   return a;
 }
@@ -137,7 +137,8 @@ class ExploreNode final : public transport::Node {
         spdlog::warn("planning: local area: {}", s.reason());
       }
     }
-    for (const auto& m : e_.poses->TakeBefore(tick.time)) submap_poses_ = transport::PosesFromWire(*m);
+    for (const auto& m : e_.poses->TakeBefore(tick.time))
+      submap_poses_ = transport::PosesFromWire(*m);
     ExplorerInput input;
     for (const auto& r : e_.responses->TakeBefore(tick.time)) input.answers.push_back(FromWire(*r));
     if (!T_O_B_) return Status::Ok();  // tick 0: nothing measured yet
@@ -257,7 +258,8 @@ Result<std::unique_ptr<transport::Node>> MakeExploreNode(const PlanningConfig& c
                                                               topics::kOdometry, odometry_options);
   if (!odometry.ok()) return Error{odometry.reason()};
   e.odometry = std::move(odometry).value();
-  auto window = voxel::wire::SubscribeBatchCopies<EsdfType>(context.participant, topics::kWindowEsdf);
+  auto window =
+      voxel::wire::SubscribeBatchCopies<EsdfType>(context.participant, topics::kWindowEsdf);
   if (!window.ok()) return Error{window.reason()};
   e.window = std::move(window).value();
   auto local_area = voxel::wire::SubscribeBatchCopies(context.participant, topics::kLocalAreaTsdf);

@@ -55,7 +55,10 @@ struct FrontierSet {
   uint64_t small_clusters = 0;  // dropped, below the minimum size
   uint64_t rechecked = 0;       // observer counts looked at by placements since the last update
   uint64_t replaced = 0;        // submaps re-placed because their pose moved
-  bool explored() const { return clusters.empty(); }
+  // No cluster left of a map that has frontier candidates at all: submaps without a single
+  // candidate (nothing observed yet, e.g. a robot that has not moved) say nothing about the rest
+  // of the world. (A run once "finished" at 1.8 % coverage on such a first submap.)
+  bool explored() const { return clusters.empty() && candidates > 0; }
 };
 
 struct FrontierTrackerConfig {

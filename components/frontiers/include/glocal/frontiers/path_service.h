@@ -7,10 +7,11 @@
 // (SubmapClearance, one byte per voxel) at its current pose. A ball is free when one submap
 // certifies it: the submap's conservative clearance at the ball's centre, read as in
 // voxel::IsSphereTraversable (clearance >= r + half a voxel diagonal), with unknown space an
-// obstacle; with one submap the answers are IsSegmentTraversable's. Each submap is locally consistent, so one submap's certificate holds up to that
-// submap's drift; the union over submaps is what lets a path run through space that no single
-// submap saw whole. A sight line is blocked where any submap has an occupied voxel. Path
-// execution re-checks every segment in the sliding window before flying it (issue 7).
+// obstacle; with one submap the answers are IsSegmentTraversable's. Each submap is locally
+// consistent, so one submap's certificate holds up to that submap's drift; the union over submaps
+// is what lets a path run through space that no single submap saw whole. A sight line is blocked
+// where any submap has an occupied voxel. Path execution re-checks every segment in the sliding
+// window before flying it (issue 7).
 
 #include <cstdint>
 #include <map>
@@ -118,7 +119,8 @@ struct PathAnswer {
 
 // Answers a request with the newest frontier set (`frontiers` null: none computed yet) and the
 // search over the current submaps. "No frontier left" is said only for a set that was checked
-// with at least one submap placed (`submaps` > 0); a non-finite position is rejected.
+// with at least one submap placed (`submaps` > 0) and that had candidates to check
+// (FrontierSet::explored); a non-finite position is rejected.
 PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* frontiers,
                              size_t submaps, const PathSearch& search);
 

@@ -45,8 +45,7 @@ class MapQuery {
   // The same with every sample whose voxel the window has not observed accepted: nothing the
   // window knows is in the way. For flying back into space the window no longer holds (global
   // paths); the window fills in ahead of the robot and the collision guard re-checks.
-  virtual bool SegmentTraversableOptimistic(const Eigen::Vector3d& a_O,
-                                            const Eigen::Vector3d& b_O,
+  virtual bool SegmentTraversableOptimistic(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                             double radius_m) const = 0;
   // The window's ESDF distance at p_O (unknown space counted as free), or nullopt where the
   // window has not observed the voxel of p_O.
