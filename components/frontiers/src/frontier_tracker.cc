@@ -1,8 +1,8 @@
 #include "glocal/frontiers/frontier_tracker.h"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <numbers>
 #include <string>
 #include <unordered_set>
@@ -305,7 +305,18 @@ void FrontierTracker::Unplace(uint32_t id) {
   }
 }
 
-FrontierSet FrontierTracker::Update(const ObservedView* also_observed) {
+bool FrontierTracker::ObservedByASubmap(const voxel::VoxelIndex& v_O) const {
+  const Eigen::Vector3d c_O = grid_.Center(v_O);
+  for (uint32_t id : index_.SubmapsAt(c_O)) {
+    const auto p = placed_.find(id);
+    if (p == placed_.end()) continue;
+    if (submaps_.at(id).observed.Observed(grid_.VoxelOf(p->second.T_M_O * c_O))) return true;
+  }
+  return false;
+}
+
+FrontierSet FrontierTracker::Update(const ObservedView* also_observed,
+                                    std::span<const voxel::VoxelIndex> window_candidates_O) {
   FrontierSet out;
   const double max_yaw = config_.reposition_yaw_deg * std::numbers::pi / 180.0;
   std::vector<std::pair<uint32_t, Pose4Dof>> moved;
@@ -332,14 +343,24 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed) {
     if (also_observed != nullptr && also_observed->Observed(grid_.Center(v))) continue;
     active.push_back(v);
   }
-  std::sort(active.begin(), active.end(), voxel::IndexLess);  // a fixed seed order
   out.candidates = slot_of_.size();
+  for (const voxel::VoxelIndex& v : window_candidates_O) {
+    if (slot_of_.contains(v) || ObservedByASubmap(v)) continue;
+    if (also_observed != nullptr && also_observed->Observed(grid_.Center(v))) continue;
+    active.push_back(v);
+    ++out.window_candidates;
+  }
+  out.candidates += out.window_candidates;
+  std::sort(active.begin(), active.end(), voxel::IndexLess);  // a fixed seed order
+  active.erase(std::unique(active.begin(), active.end()), active.end());
   out.active = active.size();
   for (const std::vector<voxel::VoxelIndex>& group :
        RegionGrow(active, config_.min_cluster_voxels, out.small_clusters)) {
     FrontierCluster cluster = ToCluster(group, grid_);
     for (const voxel::VoxelIndex& v : group) {
-      for (uint32_t id : entries_[slot_of_.at(v)].owners) InsertSorted(cluster.owners, id);
+      const auto slot = slot_of_.find(v);
+      if (slot == slot_of_.end()) continue;  // the window's: no submap owns it yet
+      for (uint32_t id : entries_[slot->second].owners) InsertSorted(cluster.owners, id);
     }
     out.clusters.push_back(std::move(cluster));
   }

@@ -55,31 +55,10 @@ size_t ObservedMask::MemoryBytes() const {
 
 std::vector<voxel::VoxelIndex> ComputeCandidates(const voxel::TsdfLayer& layer,
                                                  const CandidateConfig& config) {
-  const voxel::Grid& grid = layer.grid();
-  const int32_t voxels = grid.voxels_per_block();
   const float free_distance = static_cast<float>(config.free_distance_m);
-  std::vector<voxel::VoxelIndex> out;
-  for (const voxel::BlockIndex& b : layer.SortedBlocks()) {
-    const voxel::TsdfBlock& block = *layer.Find(b);
-    for (int32_t i = 0; i < voxels; ++i) {
-      const voxel::TsdfVoxel& v = block.at(i);
-      if (!v.observed() || v.distance_m() <= free_distance) continue;
-      const voxel::VoxelIndex centre = grid.GlobalOf(b, grid.Unlinear(i));
-      for (int32_t dz = -1; dz <= 1; ++dz) {
-        for (int32_t dy = -1; dy <= 1; ++dy) {
-          for (int32_t dx = -1; dx <= 1; ++dx) {
-            if (dx == 0 && dy == 0 && dz == 0) continue;
-            const voxel::VoxelIndex n = centre + voxel::VoxelIndex(dx, dy, dz);
-            const voxel::TsdfVoxel* neighbour = layer.FindVoxel(n);
-            if (neighbour == nullptr || !neighbour->observed()) out.push_back(n);
-          }
-        }
-      }
-    }
-  }
-  std::sort(out.begin(), out.end(), voxel::IndexLess);
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+  return CandidatesOf(layer, [free_distance](const voxel::TsdfVoxel& v) {
+    return v.observed() && v.distance_m() > free_distance;
+  });
 }
 
 SubmapFrontiers ComputeSubmapFrontiers(const voxel::Submap& submap, const CandidateConfig& config) {

@@ -110,6 +110,16 @@ void Explorer::Remember(const Eigen::Vector3d& p_O) {
   }
 }
 
+// A found path ends with the frontier point itself, an unknown voxel the window cannot vouch for
+// (flying to one under an unseen ceiling collided). The skeleton vertex before it sees it from
+// within the goal reach: the flight ends there and local planning goes on.
+namespace {
+std::vector<PathWaypoint> FlownPart(std::vector<PathWaypoint> waypoints) {
+  if (waypoints.size() >= 2) waypoints.pop_back();
+  return waypoints;
+}
+}  // namespace
+
 std::vector<PathWaypoint> Explorer::BacktrackWaypoints() const {
   std::vector<PathWaypoint> out;
   double walked = 0.0;
@@ -306,7 +316,7 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input) {
         ++stats_.paths_found;
         unreachable_in_a_row_ = 0;
         no_start_in_a_row_ = 0;
-        follower_.emplace(config_.follower, a.waypoints);
+        follower_.emplace(config_.follower, FlownPart(a.waypoints));
         state_ = ExplorerState::kGlobal;
         return Hold(input.T_O_B, "global: path found");
       case PathAnswer::Status::kNoFrontierLeft:

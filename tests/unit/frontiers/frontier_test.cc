@@ -203,6 +203,51 @@ TEST(FrontierTracker, MovingASubmapChangesExactlyItsFrontiers) {
   EXPECT_EQ(tracker.placed_poses().at(1).position().x(), 3.2);
 }
 
+TEST(FrontierTracker, TheWindowsOwnCandidatesJoinWhereNoSubmapObservesThem) {
+  FrontierTracker tracker(SmallClusters());
+  // The submap saw the free box [0, 4]^3; the window has seen it and the box [5, 9] x [0, 4]^2
+  // beyond it (free), so the submap's shell is observed on its +x side and the true frontier is
+  // the window's shell around [0, 9] x [0, 4]^2.
+  ASSERT_TRUE(tracker
+                  .AddSubmap(ComputeSubmapFrontiers(FreeBox(0, At(0, 0, 0), {0, 0, 0}, {4, 4, 4}),
+                                                    CandidateConfig{}))
+                  .ok());
+  const voxel::Submap window_map = FreeBox(99, At(0, 0, 0), {0, 0, 0}, {9, 4, 4});
+  const std::vector<VoxelIndex> window_candidates =
+      ComputeCandidates(window_map.tsdf, CandidateConfig{});
+  const voxel::Grid grid(voxel::LayerConfig{});
+  const FakeView window([&](const Eigen::Vector3d& p) {
+    const voxel::TsdfVoxel* v = window_map.tsdf.FindVoxel(grid.VoxelOf(p));
+    return v != nullptr && v->observed();
+  });
+  // Alone, the submap's candidates the window did not observe.
+  const FrontierSet without = tracker.Update(&window);
+  const FrontierSet set = tracker.Update(&window, window_candidates);
+  EXPECT_EQ(Voxels(set), Shell({0, 0, 0}, {9, 4, 4}));
+  EXPECT_EQ(set.active, Shell({0, 0, 0}, {9, 4, 4}).size());
+  // The window's candidates the submap holds already are not counted twice.
+  EXPECT_EQ(set.window_candidates, Shell({0, 0, 0}, {9, 4, 4}).size() - without.active);
+  EXPECT_FALSE(set.explored());
+  // Where a submap observes a window candidate it is none: a second submap that saw a wall at
+  // x = 10 (occupied voxels, observed) removes the window's +x face.
+  const auto in_set = [](const FrontierSet& f, const VoxelIndex& v) {
+    const std::vector<VoxelIndex> voxels = Voxels(f);
+    return std::binary_search(voxels.begin(), voxels.end(), v, voxel::IndexLess);
+  };
+  ASSERT_TRUE(in_set(set, VoxelIndex(10, 2, 2)));
+  ASSERT_TRUE(tracker
+                  .AddSubmap(ComputeSubmapFrontiers(
+                      MakeSubmap(1, At(0, 0, 0), {10, -1, -1}, {10, 5, 5},
+                                 [](const VoxelIndex&) { return Cell::kOccupied; }),
+                      CandidateConfig{}))
+                  .ok());
+  const FrontierSet walled = tracker.Update(&window, window_candidates);
+  for (int32_t z = -1; z <= 5; ++z) {
+    for (int32_t y = -1; y <= 5; ++y) EXPECT_FALSE(in_set(walled, VoxelIndex(10, y, z)));
+  }
+  EXPECT_TRUE(in_set(walled, VoxelIndex(-1, 2, 2)));
+}
+
 TEST(FrontierTracker, PosesThatArriveBeforeTheirSubmapAreUsed) {
   FrontierTracker tracker(SmallClusters());
   tracker.SetPoses({{0, At(2.0, 0, 0)}});

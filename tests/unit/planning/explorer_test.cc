@@ -91,11 +91,14 @@ TEST(Explorer, FliesAnAnchoredPathThenPlansLocallyAgain) {
   run.poses[4] = Pose4Dof(Vector3d(2.0, 0.0, 0.0), 0.0);
   const uint64_t id = run.UntilRequest(map);
   ASSERT_NE(id, 0u);
-  // Two waypoints anchored to submap 4: (5, 0, 0) and (5, 5, 0) in O.
+  // Two vertices anchored to submap 4, (5, 0, 0) and (5, 5, 0) in O, then the frontier point
+  // (5, 8, 0), which is not flown to.
   run.Step(map, {Answer(id, PathAnswer::Status::kFound,
-                        {{4u, Vector3d(3.0, 0.0, 0.0)}, {4u, Vector3d(3.0, 5.0, 0.0)}})});
+                        {{4u, Vector3d(3.0, 0.0, 0.0)},
+                         {4u, Vector3d(3.0, 5.0, 0.0)},
+                         {4u, Vector3d(3.0, 8.0, 0.0)}})});
   EXPECT_EQ(run.explorer.state(), ExplorerState::kGlobal);
-  // The hall is free: shortening goes straight for the last waypoint.
+  // The hall is free: shortening goes straight for the last vertex.
   const ExplorerOutput out = run.Step(map);
   ASSERT_FALSE(out.hold);
   EXPECT_EQ(out.target_O.position(), Vector3d(5.0, 5.0, 0.0));

@@ -1,8 +1,8 @@
 #include "glocal/frontiers/node/frontiers_node.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <algorithm>
 #include <map>
 #include <optional>
 #include <string>
@@ -108,8 +108,11 @@ class FrontiersNode final : public transport::Node {
         window_(config.tracker.layer, kWindowMapId) {}
 
   Status Step(const transport::Tick& tick) override {
-    if (Status s = Update(tick); !s.ok()) return s;
-    return AnswerRequests(tick.time);
+    const auto requests = e_.requests->TakeBefore(tick.time);
+    // A request is answered with a set brought up to date in the same step, not with one up to
+    // update_period_s old (which sent the robot to frontiers it had just seen).
+    if (Status s = Update(tick, /*now=*/!requests.empty()); !s.ok()) return s;
+    return AnswerRequests(requests, tick.time);
   }
 
   nlohmann::json Summary() const override {
@@ -135,9 +138,9 @@ class FrontiersNode final : public transport::Node {
   }
 
  private:
-  // Takes the window, poses and submaps stamped before the tick; every update_period_s brings
-  // the frontier set up to date and publishes it.
-  Status Update(const transport::Tick& tick) {
+  // Takes the window, poses and submaps stamped before the tick; every update_period_s, or now
+  // if asked, brings the frontier set up to date and publishes it.
+  Status Update(const transport::Tick& tick, bool now) {
     for (const auto& b : e_.window->TakeBefore(tick.time)) {
       if (!b.valid()) {
         ++overwritten_;
@@ -151,11 +154,16 @@ class FrontiersNode final : public transport::Node {
     }
     for (voxel::Submap& s : e_.submaps->Take(tick.time)) AddSubmap(s);
 
-    if (tick.time < next_update_) return Status::Ok();
+    if (!now && tick.time < next_update_) return Status::Ok();
     next_update_ = tick.time + SimTime::FromSeconds(config_.update_period_s);
     const auto t0 = std::chrono::steady_clock::now();
     const WindowView window(window_.tsdf());
-    set_ = tracker_.Update(&window);
+    const float free_distance = static_cast<float>(config_.tracker.candidates.free_distance_m);
+    const std::vector<voxel::VoxelIndex> window_candidates =
+        CandidatesOf(window_.tsdf(), [free_distance](const voxel::wire::TsdfWireVoxel& v) {
+          return v.observed() && v.distance_m > free_distance;
+        });
+    set_ = tracker_.Update(&window, window_candidates);
     update_ms_ += Ms(std::chrono::steady_clock::now() - t0);
     ++updates_;
     return Publish(*set_, tick.time);
@@ -165,21 +173,22 @@ class FrontiersNode final : public transport::Node {
     if (!set_) return nlohmann::json::object();
     return {{"clusters", set_->clusters.size()},
             {"candidates", set_->candidates},
+            {"window_candidates", set_->window_candidates},
             {"active", set_->active},
             {"small_clusters", set_->small_clusters},
             {"explored", set_->explored()},
             {"pose_version", pose_version_}};
   }
 
-  // Answers every request stamped before `now` with the newest set and the current submaps.
-  Status AnswerRequests(SimTime now) {
-    const auto requests = e_.requests->TakeBefore(now);
+  // Answers the requests with the newest set and the current submaps, stamped `now`.
+  Status AnswerRequests(const std::vector<transport::Subscriber<RequestType>::Ptr>& requests,
+                        SimTime now) {
     if (requests.empty()) return Status::Ok();
     const std::map<uint32_t, Pose4Dof> poses = tracker_.placed_poses();
     const SubmapsView view(clearances_, poses, tracker_.spatial_index(),
                            voxel::Grid(config_.tracker.layer));
-    const PathSearch search(config_.path, SkeletonsIn(skeletons_), poses,
-                            tracker_.spatial_index(), view);
+    const PathSearch search(config_.path, SkeletonsIn(skeletons_), poses, tracker_.spatial_index(),
+                            view);
     for (const auto& r : requests) {
       const PathRequest request{.start_O = FromWire(r->start_O()),
                                 .to_closest_frontier = r->to_closest_frontier(),
@@ -193,8 +202,8 @@ class FrontiersNode final : public transport::Node {
       paths_[StatusName(answer.status)] = paths_.value(StatusName(answer.status), 0) + 1;
       if (answer.status != PathStatus::kFound) {
         spdlog::info("frontiers: path request {} from ({:.2f}, {:.2f}, {:.2f}): {}",
-                     r->request_id(), request.start_O.x(), request.start_O.y(),
-                     request.start_O.z(), answer.reason);
+                     r->request_id(), request.start_O.x(), request.start_O.y(), request.start_O.z(),
+                     answer.reason);
         for (const FrontierCluster& c : set_ ? set_->clusters : std::vector<FrontierCluster>{}) {
           spdlog::info("frontiers:   a frontier of {} voxels at ({:.2f}, {:.2f}, {:.2f})",
                        c.points_O.size(), c.centroid_O.x(), c.centroid_O.y(), c.centroid_O.z());
@@ -256,8 +265,7 @@ class FrontiersNode final : public transport::Node {
     }
     skeletons_.emplace(s.id, std::move(skeleton));
     const SubmapClearance& clearance =
-        clearances_.emplace(s.id, SubmapClearance(esdf))
-            .first->second;
+        clearances_.emplace(s.id, SubmapClearance(esdf)).first->second;
     clearance_bytes_ += clearance.MemoryBytes();
   }
 
@@ -271,9 +279,13 @@ class FrontiersNode final : public transport::Node {
     Fnv1a hash;
     for (size_t i = 0; i < set.clusters.size(); ++i) {
       const FrontierCluster& c = set.clusters[i];
-      // Anchored to a submap that owns it, so the centroid follows later pose corrections.
-      const uint32_t owner = c.owners.front();
-      const Eigen::Vector3d p_M = placed.at(owner).Inverse() * c.centroid_O;
+      // Anchored to a submap that owns it, so the centroid follows later pose corrections; a
+      // frontier of the window alone stays in O.
+      const uint32_t owner =
+          c.owners.empty() ? glocal_msgs::frontiers::ANCHOR_ODOMETRY : c.owners.front();
+      const Eigen::Vector3d p_M = c.owners.empty()
+                                      ? c.centroid_O
+                                      : Eigen::Vector3d(placed.at(owner).Inverse() * c.centroid_O);
       glocal_msgs::frontiers::Frontier f;
       f.frontier_id(static_cast<uint32_t>(i));
       f.centroid().submap_id(owner);
@@ -299,7 +311,7 @@ class FrontiersNode final : public transport::Node {
   voxel::wire::MapMirror window_;
   std::map<uint32_t, SkeletonGraph> skeletons_;
   std::map<uint32_t, SubmapClearance> clearances_;
-  std::optional<FrontierSet> set_;  // the newest, as published
+  std::optional<FrontierSet> set_;                   // the newest, as published
   nlohmann::json paths_ = nlohmann::json::object();  // answers by status
   uint64_t responses_ = 0, clearance_bytes_ = 0;
   double path_ms_ = 0.0, max_path_ms_ = 0.0;

@@ -43,7 +43,9 @@ class ObservedView {
 struct FrontierCluster {
   Eigen::Vector3d centroid_O = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> points_O;  // voxel centres, in the order region growing met them
-  std::vector<uint32_t> owners;           // submaps whose candidates they are, sorted (Ours only)
+  // Submaps whose candidates they are, sorted (Ours only; empty for a cluster of the sliding
+  // window's own candidates alone).
+  std::vector<uint32_t> owners;
 };
 
 struct FrontierSet {
@@ -51,10 +53,11 @@ struct FrontierSet {
   // Distinct candidate voxels in O (the comparison methods: their frontier voxels before the
   // window check).
   uint64_t candidates = 0;
-  uint64_t active = 0;          // observed by nothing
-  uint64_t small_clusters = 0;  // dropped, below the minimum size
-  uint64_t rechecked = 0;       // observer counts looked at by placements since the last update
-  uint64_t replaced = 0;        // submaps re-placed because their pose moved
+  uint64_t window_candidates = 0;  // of them, the window's own that no submap observes (Ours)
+  uint64_t active = 0;             // observed by nothing
+  uint64_t small_clusters = 0;     // dropped, below the minimum size
+  uint64_t rechecked = 0;          // observer counts looked at by placements since the last update
+  uint64_t replaced = 0;           // submaps re-placed because their pose moved
   // No cluster left of a map that has frontier candidates at all: submaps without a single
   // candidate (nothing observed yet, e.g. a robot that has not moved) say nothing about the rest
   // of the world. (A run once "finished" at 1.8 % coverage on such a first submap.)
@@ -107,8 +110,14 @@ class FrontierTracker {
   void SetPoses(const std::map<uint32_t, Pose4Dof>& poses);
 
   // Re-places moved submaps, re-checks candidates where submaps changed, then clusters the
-  // candidates observed by nothing (`also_observed` may be null).
-  FrontierSet Update(const ObservedView* also_observed);
+  // candidates observed by nothing (`also_observed` may be null) together with
+  // `window_candidates_O`: the candidates of the space no submap holds yet (the sliding window's,
+  // ComputeCandidates of its TSDF, in O), those no placed submap observes. Without them the
+  // frontier at the edge of the window is missing until the window's next submap arrives, and a
+  // set whose submap candidates the window has all seen looks explored (a run once "finished"
+  // at 5.5 % coverage so). O(window candidates x submaps per cell) for them.
+  FrontierSet Update(const ObservedView* also_observed,
+                     std::span<const voxel::VoxelIndex> window_candidates_O = {});
 
   const std::map<uint32_t, SubmapFrontiers>& submaps() const { return submaps_; }
   // The poses the submaps are placed at (each within the reposition thresholds of the newest).
@@ -134,6 +143,8 @@ class FrontierTracker {
   // (the submap must be in the index).
   void CountObservations(uint32_t id, const Placement& p, int32_t delta);
   void SetObservers(Entry& entry, int32_t observers);
+  // Some placed submap observes the voxel of O.
+  bool ObservedByASubmap(const voxel::VoxelIndex& v_O) const;
 
   FrontierTrackerConfig config_;
   voxel::Grid grid_;

@@ -10,6 +10,7 @@
 // space it could not reach from there: ethz-asl/glocal_exploration#32). Cost: one pass over the
 // submap's voxels, O(voxels).
 
+#include <algorithm>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -68,7 +69,37 @@ class ObservedMask {
   Eigen::AlignedBox3d bounds_;
 };
 
-// The unknown voxels 26-adjacent to the layer's free voxels, IndexLess order, no duplicates.
+// The unknown (not observed()) voxels 26-adjacent to the voxels `is_free` accepts, IndexLess
+// order, no duplicates; for any layer of voxels with observed() (a TSDF, or its wire copy).
+template <class VoxelT, class IsFree>
+std::vector<voxel::VoxelIndex> CandidatesOf(const voxel::Layer<VoxelT>& layer, IsFree is_free) {
+  const voxel::Grid& grid = layer.grid();
+  const int32_t voxels = grid.voxels_per_block();
+  std::vector<voxel::VoxelIndex> out;
+  for (const voxel::BlockIndex& b : layer.SortedBlocks()) {
+    const auto& block = *layer.Find(b);
+    for (int32_t i = 0; i < voxels; ++i) {
+      if (!is_free(block.at(i))) continue;
+      const voxel::VoxelIndex centre = grid.GlobalOf(b, grid.Unlinear(i));
+      for (int32_t dz = -1; dz <= 1; ++dz) {
+        for (int32_t dy = -1; dy <= 1; ++dy) {
+          for (int32_t dx = -1; dx <= 1; ++dx) {
+            if (dx == 0 && dy == 0 && dz == 0) continue;
+            const voxel::VoxelIndex n = centre + voxel::VoxelIndex(dx, dy, dz);
+            const VoxelT* neighbour = layer.FindVoxel(n);
+            if (neighbour == nullptr || !neighbour->observed()) out.push_back(n);
+          }
+        }
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), voxel::IndexLess);
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// The unknown voxels 26-adjacent to the layer's free voxels (observed, TSDF distance above
+// free_distance_m), IndexLess order, no duplicates.
 std::vector<voxel::VoxelIndex> ComputeCandidates(const voxel::TsdfLayer& layer,
                                                  const CandidateConfig& config);
 
