@@ -46,6 +46,14 @@ Eigen::Vector3d SafestNearby(const MapQuery& map, const Eigen::Vector3d& p) {
   return best;
 }
 
+// A found path ends with the frontier point itself, an unknown voxel the window cannot vouch for
+// (flying to one under an unseen ceiling collided). The skeleton vertex before it sees it from
+// within the goal reach: the flight ends there and local planning goes on.
+std::vector<PathWaypoint> FlownPart(std::vector<PathWaypoint> waypoints) {
+  if (waypoints.size() >= 2) waypoints.pop_back();
+  return waypoints;
+}
+
 }  // namespace
 
 void ExplorerConfig::Validate(ConfigErrors& e) const {
@@ -109,16 +117,6 @@ void Explorer::Remember(const Eigen::Vector3d& p_O) {
         trajectory_O_.begin() + static_cast<std::ptrdiff_t>(kMaxTrajectoryPoints / 2));
   }
 }
-
-// A found path ends with the frontier point itself, an unknown voxel the window cannot vouch for
-// (flying to one under an unseen ceiling collided). The skeleton vertex before it sees it from
-// within the goal reach: the flight ends there and local planning goes on.
-namespace {
-std::vector<PathWaypoint> FlownPart(std::vector<PathWaypoint> waypoints) {
-  if (waypoints.size() >= 2) waypoints.pop_back();
-  return waypoints;
-}
-}  // namespace
 
 std::vector<PathWaypoint> Explorer::BacktrackWaypoints() const {
   std::vector<PathWaypoint> out;
