@@ -351,8 +351,8 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed,
     ++out.window_candidates;
   }
   out.candidates += out.window_candidates;
+  // Distinct: the window's are distinct and none is a stored candidate.
   std::sort(active.begin(), active.end(), voxel::IndexLess);  // a fixed seed order
-  active.erase(std::unique(active.begin(), active.end()), active.end());
   out.active = active.size();
   for (const std::vector<voxel::VoxelIndex>& group :
        RegionGrow(active, config_.min_cluster_voxels, out.small_clusters)) {

@@ -6,12 +6,12 @@
 #include <utility>
 
 #include "glocal/common/result.h"
+#include "glocal/common/transform.h"
 
 namespace glocal::planning {
 
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 // The remembered trajectory is cut back to this many points (kilometres at the default spacing).
 constexpr size_t kMaxTrajectoryPoints = 20000;
 

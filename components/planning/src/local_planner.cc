@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "glocal/common/result.h"
+#include "glocal/common/transform.h"
 
 namespace glocal::planning {
 namespace {
@@ -16,7 +17,6 @@ namespace {
 // A rewiring switch must beat the current active edge by this relative margin, so rounding
 // noise between equal tours never flips edges back and forth.
 constexpr double kSwitchMargin = 1e-9;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 // Gain volumes equal to the threshold up to rounding do not exceed it.
 constexpr double kThresholdTolerance = 1e-9;
 

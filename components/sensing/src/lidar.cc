@@ -6,11 +6,9 @@
 #include <iostream>
 #include <numbers>
 
-namespace glocal::sensing {
+#include "glocal/common/transform.h"
 
-namespace {
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-}  // namespace
+namespace glocal::sensing {
 
 void LidarConfig::Validate(ConfigErrors& e) const {
   e.Check(num_beams >= 1 && num_beams <= 4096, "num_beams", num_beams, "must be in [1, 4096]");

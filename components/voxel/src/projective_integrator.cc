@@ -12,11 +12,12 @@
 #include <thread>
 #include <unordered_set>
 
+#include "glocal/common/transform.h"
+
 namespace glocal::voxel {
 
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr float kTwoPi = 2.0f * std::numbers::pi_v<float>;
 
 namespace stdx = std::experimental;

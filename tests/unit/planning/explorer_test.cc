@@ -10,13 +10,12 @@
 #include <vector>
 
 #include "fake_map.h"
+#include "glocal/common/transform.h"
 
 namespace glocal::planning {
 namespace {
 
 using Eigen::Vector3d;
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // A fully observed, empty 80 x 80 x 4 m hall (beyond the lidar range all round): nothing to
 // see, so local planning is exhausted as soon as it may be.

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <numbers>
+
 #include <Eigen/Geometry>
 
 namespace glocal {
@@ -8,6 +10,8 @@ namespace glocal {
 using Transform = Eigen::Isometry3d;
 using Vector3 = Eigen::Vector3d;
 using Quaternion = Eigen::Quaterniond;
+
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Wraps an angle to [-pi, pi).
 double WrapAngle(double angle_rad);
