@@ -91,7 +91,8 @@ class PathSearch::Search {
   Search(const PathSearch& owner, const Eigen::Vector3d& start_O, std::span<const GoalRegion> goals)
       : owner_(owner), config_(owner.config_), start_O_(start_O), goals_(goals) {}
 
-  PathSearchResult Run() {
+  // Settles up to max_goals goals (at least 1), closest first.
+  ClosestGoals Run(size_t max_goals) {
     if (goals_.empty()) return Fail(PathFailure::kNoGoals, "no goal regions were given");
     if (!start_O_.allFinite()) Die("PathSearch: the start is not finite");
     PrepareGoals();
@@ -107,9 +108,15 @@ class PathSearch::Search {
       open_.pop();
       if (records_[entry.record].closed) continue;  // a stale entry of a relaxed node
       records_[entry.record].closed = true;
-      // A settled goal is optimal (consistent heuristic): no later node can reach it cheaper.
-      if (records_[entry.record].kind == Kind::kGoal) return Succeed(entry.record);
+      // A settled goal is optimal (consistent heuristic): no later node can reach it cheaper,
+      // and goals settle in order of path length (their f is their g).
+      if (records_[entry.record].kind == Kind::kGoal) {
+        settled_goals_.push_back(entry.record);
+        if (settled_goals_.size() >= max_goals) return Succeed();
+        continue;
+      }
       if (stats_.expanded >= static_cast<size_t>(config_.max_iterations)) {
+        if (!settled_goals_.empty()) return Succeed();
         return Fail(PathFailure::kIterationLimit,
                     "no goal settled within " + std::to_string(config_.max_iterations) +
                         " expansions (" + std::to_string(records_.size()) + " nodes met)");
@@ -122,6 +129,7 @@ class PathSearch::Search {
         ReachGoals(entry.record);
       }
     }
+    if (!settled_goals_.empty()) return Succeed();
     return Fail(PathFailure::kNoPath,
                 "no goal is reachable: searched " + std::to_string(stats_.expanded - 1) +
                     " vertices of " + std::to_string(submaps_met_) + " submaps from " +
@@ -345,7 +353,7 @@ class PathSearch::Search {
     }
   }
 
-  PathSearchResult Succeed(uint32_t goal_record) {
+  GlobalPath PathTo(uint32_t goal_record) const {
     std::vector<uint32_t> chain;
     for (uint32_t r = records_[goal_record].parent; r != kStartRecord; r = records_[r].parent) {
       chain.push_back(r);
@@ -364,13 +372,39 @@ class PathSearch::Search {
         {last.submap_id, submaps_.at(last.submap_id).T_M_O * records_[goal_record].p_O});
     path.goal_id = goals_[records_[goal_record].index].id;
     path.length_m = records_[goal_record].g;
-    PathSearchResult result;
-    result.path = std::move(path);
+    return path;
+  }
+
+  // From one settled goal to another through their deepest common ancestor in the tree of
+  // parents.
+  double TreeDistance(uint32_t a, uint32_t b) const {
+    std::vector<uint32_t> above_a;
+    for (uint32_t r = a; r != kNoRecord; r = records_[r].parent) above_a.push_back(r);
+    std::sort(above_a.begin(), above_a.end());
+    uint32_t common = b;
+    while (!std::binary_search(above_a.begin(), above_a.end(), common)) {
+      common = records_[common].parent;
+    }
+    return records_[a].g + records_[b].g - 2.0 * records_[common].g;
+  }
+
+  ClosestGoals Succeed() const {
+    ClosestGoals result;
+    for (uint32_t r : settled_goals_) result.paths.push_back(PathTo(r));
+    const size_t n = settled_goals_.size();
+    result.tree_distance_m.assign(n, std::vector<double>(n, 0.0));
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = i + 1; j < n; ++j) {
+        const double d = TreeDistance(settled_goals_[i], settled_goals_[j]);
+        result.tree_distance_m[i][j] = d;
+        result.tree_distance_m[j][i] = d;
+      }
+    }
     result.stats = stats_;
     return result;
   }
 
-  PathSearchResult StartFailure() {
+  ClosestGoals StartFailure() {
     return Fail(PathFailure::kNoStartVertex,
                 "no skeleton vertex within " + Metres(config_.start_max_distance_m) +
                     " of the start is reachable by a traversable straight segment (" +
@@ -378,8 +412,8 @@ class PathSearch::Search {
                     std::to_string(submaps_met_) + " submaps checked)");
   }
 
-  PathSearchResult Fail(PathFailure failure, std::string reason) {
-    PathSearchResult result;
+  ClosestGoals Fail(PathFailure failure, std::string reason) {
+    ClosestGoals result;
     result.failure = failure;
     result.reason = std::move(reason);
     result.stats = stats_;
@@ -399,10 +433,24 @@ class PathSearch::Search {
   std::map<Eigen::Vector3i, std::vector<GoalPoint>, decltype(&voxel::IndexLess)> goal_cells_{
       &voxel::IndexLess};
   std::vector<std::pair<Eigen::Vector3d, double>> spheres_;
+  std::vector<uint32_t> settled_goals_;  // records, in the order they settled
   size_t submaps_met_ = 0;
   size_t start_candidates_ = 0;
   PathSearchStats stats_;
 };
+
+namespace {
+
+PathSearchResult Closest(ClosestGoals goals) {
+  PathSearchResult result;
+  if (!goals.paths.empty()) result.path = std::move(goals.paths.front());
+  result.failure = goals.failure;
+  result.reason = std::move(goals.reason);
+  result.stats = goals.stats;
+  return result;
+}
+
+}  // namespace
 
 PathSearch::PathSearch(const PathSearchConfig& config, SkeletonLookup skeletons,
                        const std::map<uint32_t, Pose4Dof>& poses, const voxel::SpatialIndex& index,
@@ -415,12 +463,19 @@ PathSearch::PathSearch(const PathSearchConfig& config, SkeletonLookup skeletons,
 
 PathSearchResult PathSearch::FindPath(const Eigen::Vector3d& start_O,
                                       const GoalRegion& goal) const {
-  return Search(*this, start_O, std::span<const GoalRegion>(&goal, 1)).Run();
+  return Closest(Search(*this, start_O, std::span<const GoalRegion>(&goal, 1)).Run(1));
 }
 
 PathSearchResult PathSearch::FindClosestGoal(const Eigen::Vector3d& start_O,
                                              std::span<const GoalRegion> goals) const {
-  return Search(*this, start_O, goals).Run();
+  return Closest(Search(*this, start_O, goals).Run(1));
+}
+
+ClosestGoals PathSearch::FindClosestGoals(const Eigen::Vector3d& start_O,
+                                          std::span<const GoalRegion> goals,
+                                          size_t max_goals) const {
+  if (max_goals == 0) Die("PathSearch::FindClosestGoals: max_goals must be >= 1");
+  return Search(*this, start_O, goals).Run(max_goals);
 }
 
 }  // namespace glocal::frontiers

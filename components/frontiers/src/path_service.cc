@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "glocal/common/result.h"
@@ -126,18 +127,26 @@ bool SubmapsView::Visible(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O
 
 namespace {
 
-PathAnswer FromSearch(PathSearchResult result) {
+PathAnswer Found(GlobalPath path, const PathSearchStats& stats) {
   PathAnswer answer;
-  answer.stats = result.stats;
-  if (result.ok()) {
-    answer.status = PathStatus::kFound;
-    answer.path = std::move(*result.path);
-    return answer;
-  }
-  answer.status = result.failure == PathFailure::kNoStartVertex ? PathStatus::kNoStart
-                                                                : PathStatus::kUnreachable;
-  answer.reason = std::move(result.reason);
+  answer.status = PathStatus::kFound;
+  answer.path = std::move(path);
+  answer.stats = stats;
   return answer;
+}
+
+PathAnswer NotFound(PathFailure failure, std::string reason, const PathSearchStats& stats) {
+  PathAnswer answer;
+  answer.status =
+      failure == PathFailure::kNoStartVertex ? PathStatus::kNoStart : PathStatus::kUnreachable;
+  answer.reason = std::move(reason);
+  answer.stats = stats;
+  return answer;
+}
+
+PathAnswer FromSearch(PathSearchResult result) {
+  if (!result.ok()) return NotFound(result.failure, std::move(result.reason), result.stats);
+  return Found(std::move(*result.path), result.stats);
 }
 
 PathAnswer Rejected(std::string reason) {
@@ -149,8 +158,58 @@ PathAnswer Rejected(std::string reason) {
 
 }  // namespace
 
+void FrontierChoiceConfig::Validate(ConfigErrors& e) const {
+  e.Check(ordering == "closest" || ordering == "tour", "ordering", ordering,
+          "must be closest or tour");
+  e.Check(tour_clusters >= 1 && tour_clusters <= 12, "tour_clusters", tour_clusters,
+          "must be in [1, 12]");
+}
+
+size_t FirstOfShortestTour(std::span<const double> from_start,
+                           const std::vector<std::vector<double>>& between) {
+  const size_t n = from_start.size();
+  if (n == 0 || n > 12 || between.size() != n) {
+    Die("FirstOfShortestTour: needs 1 to 12 goals and an n x n cost table");
+  }
+  // best[set][last]: the cheapest way from the start through `set` ending at `last`; first
+  // remembers where that way began. Among equally cheap ways the lower first index wins.
+  const size_t sets = size_t{1} << n;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> best(sets * n, kInf);
+  std::vector<uint8_t> first(sets * n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    best[(size_t{1} << i) * n + i] = from_start[i];
+    first[(size_t{1} << i) * n + i] = static_cast<uint8_t>(i);
+  }
+  for (size_t set = 1; set < sets; ++set) {
+    for (size_t last = 0; last < n; ++last) {
+      const double cost = best[set * n + last];
+      if (!(set >> last & 1) || cost == kInf) continue;
+      for (size_t next = 0; next < n; ++next) {
+        if (set >> next & 1) continue;
+        const size_t to = (set | size_t{1} << next) * n + next;
+        const double c = cost + between[last][next];
+        if (c < best[to] || (c == best[to] && first[set * n + last] < first[to])) {
+          best[to] = c;
+          first[to] = first[set * n + last];
+        }
+      }
+    }
+  }
+  const size_t all = (sets - 1) * n;
+  size_t end = 0;
+  for (size_t last = 1; last < n; ++last) {
+    if (best[all + last] < best[all + end] ||
+        (best[all + last] == best[all + end] && first[all + last] < first[all + end])) {
+      end = last;
+    }
+  }
+  return first[all + end];
+}
+
 PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* frontiers,
-                             size_t submaps, const PathSearch& search) {
+                             size_t submaps, const PathSearch& search,
+                             const FrontierChoiceConfig& choice) {
   if (!request.start_O.allFinite()) return Rejected("the start is not finite");
   if (!request.to_closest_frontier) {
     if (!request.goal_O.allFinite()) return Rejected("the goal is not finite");
@@ -181,8 +240,21 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
   for (size_t i = 0; i < frontiers->clusters.size(); ++i) {
     goals.push_back({.id = static_cast<uint32_t>(i), .points_O = frontiers->clusters[i].points_O});
   }
-  PathAnswer answer = FromSearch(search.FindClosestGoal(request.start_O, goals));
-  if (answer.status == PathStatus::kFound) answer.frontier_id = answer.path.goal_id;
+  if (choice.ordering == "closest") {
+    PathAnswer answer = FromSearch(search.FindClosestGoal(request.start_O, goals));
+    if (answer.status == PathStatus::kFound) answer.frontier_id = answer.path.goal_id;
+    return answer;
+  }
+  ClosestGoals reached = search.FindClosestGoals(request.start_O, goals,
+                                                 static_cast<size_t>(choice.tour_clusters));
+  if (reached.paths.empty()) {
+    return NotFound(reached.failure, std::move(reached.reason), reached.stats);
+  }
+  std::vector<double> from_start;
+  for (const GlobalPath& p : reached.paths) from_start.push_back(p.length_m);
+  const size_t first = FirstOfShortestTour(from_start, reached.tree_distance_m);
+  PathAnswer answer = Found(std::move(reached.paths[first]), reached.stats);
+  answer.frontier_id = answer.path.goal_id;
   return answer;
 }
 

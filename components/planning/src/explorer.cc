@@ -160,8 +160,14 @@ std::optional<LocalTarget> Explorer::HandOver(const Pose4Dof& T_O_B, const MapQu
   const Eigen::Vector3d at = target_->pose_O.position();
   const Eigen::Vector3d in = at - T_O_B.position();
   const Eigen::Vector3d out = next->position_O - at;
-  // A sharp corner cut at speed would leave the checked edges.
   if (in.dot(out) < std::cos(config_.handover_max_turn_deg * kDegToRad) * in.norm() * out.norm()) {
+    return std::nullopt;
+  }
+  // Flying on cuts the corner: the vehicle's path runs between the two edges and the chord from
+  // here to the next viewpoint. With all three sides traversable at the local radius, no point
+  // of that triangle is farther from a side than its inradius, which is below
+  // handover_distance_m * sin(turn) / 2 (0.3 m at 0.6 m and 90 degrees).
+  if (!map.SegmentTraversable(T_O_B.position(), next->position_O, config_.local.robot_radius_m)) {
     return std::nullopt;
   }
   return next;

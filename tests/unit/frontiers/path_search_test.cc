@@ -350,6 +350,43 @@ TEST(PathSearchTest, ClosestReachableGoalIsNotTheEuclideanClosestBehindAWall) {
               1e-12);
 }
 
+TEST(PathSearchTest, ClosestGoalsComeInOrderWithTheirTreeDistance) {
+  const UShape u(/*right_arm=*/true);
+  const PathSearch search(PathSearchConfig{}, SkeletonsIn(u.submaps.skeletons), u.submaps.poses,
+                          u.submaps.index, u.view);
+  const std::vector<GoalRegion> goals = {{5, u.behind_wall}, {6, u.up_left}};
+  const ClosestGoals both = search.FindClosestGoals(u.start, goals, 5);
+  ASSERT_EQ(both.failure, PathFailure::kNone) << both.reason;
+  ASSERT_EQ(both.paths.size(), 2u);
+  EXPECT_EQ(both.paths[0].goal_id, 6u);
+  EXPECT_EQ(both.paths[1].goal_id, 5u);
+  // The same paths as the single-goal searches.
+  EXPECT_NEAR(both.paths[0].length_m, search.FindPath(u.start, goals[1]).path->length_m, 1e-12);
+  EXPECT_NEAR(both.paths[1].length_m, search.FindPath(u.start, goals[0]).path->length_m, 1e-12);
+  // Both run up the left arm to (0, 8), 8.5 m from the start; from there one turns off to the
+  // goal above the arm and the other goes round the U.
+  const double up_left = std::hypot(0.5, 2.0);
+  const double round = 6.0 + 5.0 + std::hypot(1.5, 2.5);
+  ASSERT_EQ(both.tree_distance_m.size(), 2u);
+  EXPECT_NEAR(both.tree_distance_m[0][1], up_left + round, 1e-9);
+  EXPECT_EQ(both.tree_distance_m[1][0], both.tree_distance_m[0][1]);
+  EXPECT_EQ(both.tree_distance_m[0][0], 0.0);
+  // One goal asked for: the closest alone.
+  const ClosestGoals one = search.FindClosestGoals(u.start, goals, 1);
+  ASSERT_EQ(one.paths.size(), 1u);
+  EXPECT_EQ(one.paths[0].goal_id, 6u);
+  // Without the right arm only the goal above the left one is reachable, and that is no failure.
+  const UShape left(/*right_arm=*/false);
+  const PathSearch left_search(PathSearchConfig{}, SkeletonsIn(left.submaps.skeletons),
+                               left.submaps.poses, left.submaps.index, left.view);
+  const ClosestGoals reachable = left_search.FindClosestGoals(left.start, goals, 5);
+  ASSERT_EQ(reachable.failure, PathFailure::kNone) << reachable.reason;
+  ASSERT_EQ(reachable.paths.size(), 1u);
+  EXPECT_EQ(reachable.paths[0].goal_id, 6u);
+  const std::vector<GoalRegion> hidden = {{5, left.behind_wall}};
+  EXPECT_EQ(left_search.FindClosestGoals(left.start, hidden, 5).failure, PathFailure::kNoPath);
+}
+
 TEST(PathSearchTest, UnreachableGoalFailsWithAReason) {
   const UShape u(/*right_arm=*/false);
   const PathSearch search(PathSearchConfig{}, SkeletonsIn(u.submaps.skeletons), u.submaps.poses,

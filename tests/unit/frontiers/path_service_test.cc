@@ -316,5 +316,102 @@ TEST(AnswerPathRequest, SaysWhyWhenThereIsNoPath) {
   EXPECT_FALSE(a.reason.empty());
 }
 
+TEST(FirstOfShortestTour, LeavesANearFrontierForLaterOnlyWhenTheRestLiesBeyondIt) {
+  // Goals on a line, the start at 0: costs are distances.
+  const auto first = [](std::vector<double> x) {
+    std::vector<double> from_start;
+    std::vector<std::vector<double>> between(x.size(), std::vector<double>(x.size()));
+    for (size_t i = 0; i < x.size(); ++i) {
+      from_start.push_back(std::abs(x[i]));
+      for (size_t j = 0; j < x.size(); ++j) between[i][j] = std::abs(x[i] - x[j]);
+    }
+    return FirstOfShortestTour(from_start, between);
+  };
+  // -1 first, then 3 and 4: 1 + 4 + 1 = 6 (3 first: 3 + 1 + 5 = 9).
+  EXPECT_EQ(first({3.0, -1.0, 4.0}), 1u);
+  // 1 is the closest, but -2 first costs 2 + 7 = 9 and 1 first 1 + 4 + 7 = 12.
+  EXPECT_EQ(first({1.0, 3.0, 5.0, -2.0}), 3u);
+  EXPECT_EQ(first({7.0}), 0u);
+  // Ties go to the lower index.
+  EXPECT_EQ(first({-2.0, 2.0}), 0u);
+}
+
+TEST(FirstOfShortestTour, MatchesEveryPermutationTried) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> cost(0.5, 20.0);
+  for (size_t n = 1; n <= 7; ++n) {
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> from_start(n);
+      std::vector<std::vector<double>> between(n, std::vector<double>(n, 0.0));
+      for (size_t i = 0; i < n; ++i) {
+        from_start[i] = cost(rng);
+        for (size_t j = 0; j < n; ++j) between[i][j] = i == j ? 0.0 : cost(rng);
+      }
+      std::vector<size_t> order(n);
+      for (size_t i = 0; i < n; ++i) order[i] = i;
+      double best = std::numeric_limits<double>::infinity();
+      do {
+        double c = from_start[order[0]];
+        for (size_t k = 1; k < n; ++k) c += between[order[k - 1]][order[k]];
+        best = std::min(best, c);
+      } while (std::next_permutation(order.begin(), order.end()));
+      // The chosen first stop begins a tour of that cost.
+      const size_t f = FirstOfShortestTour(from_start, between);
+      std::vector<size_t> rest;
+      for (size_t i = 0; i < n; ++i) {
+        if (i != f) rest.push_back(i);
+      }
+      double from_f = std::numeric_limits<double>::infinity();
+      do {
+        double c = from_start[f];
+        size_t at = f;
+        for (size_t i : rest) c += between[std::exchange(at, i)][i];
+        from_f = std::min(from_f, c);
+      } while (std::next_permutation(rest.begin(), rest.end()));
+      EXPECT_NEAR(from_f, best, 1e-9) << n << " goals, trial " << trial;
+    }
+  }
+}
+
+TEST(AnswerPathRequest, TheTourOrderingFinishesTheShortSideFirst) {
+  LineSubmap line;
+  // The start links to its nearest vertex only and goals are reached from the vertex beside
+  // them, so path lengths run along the line and the tree distances are the distances.
+  PathSearchConfig config;
+  config.max_start_vertices = 1;
+  config.goal_reach_distance_m = 0.5;
+  const PathSearch search(config, SkeletonsIn(line.skeletons), line.poses, line.index, line.view);
+  FrontierSet set;
+  for (double x : {6.0, 8.0, 10.0, 1.0}) set.clusters.push_back(Cluster({{x, 1.5, 1.5}}));
+  const PathRequest request{.start_O = {4.0, 1.5, 1.5}};
+  const PathAnswer closest = AnswerPathRequest(request, &set, 1, search);
+  ASSERT_EQ(closest.status, PathStatus::kFound) << closest.reason;
+  EXPECT_EQ(closest.frontier_id, 0u);  // 2 m ahead
+  FrontierChoiceConfig tour{.ordering = "tour", .tour_clusters = 8};
+  const PathAnswer first = AnswerPathRequest(request, &set, 1, search, tour);
+  ASSERT_EQ(first.status, PathStatus::kFound) << first.reason;
+  // 3 m back first, then 9 m to the far end: 12 m; ahead first: 2 + 2 + 2 + 9 = 15 m.
+  EXPECT_EQ(first.frontier_id, 3u);
+  EXPECT_NEAR(first.path.length_m, 3.0, 1e-9);
+  EXPECT_EQ(first.path.waypoints.back().p_M, Vector3d(1.0, 1.5, 1.5));
+  // A tour of one is the closest.
+  tour.tour_clusters = 1;
+  EXPECT_EQ(AnswerPathRequest(request, &set, 1, search, tour).frontier_id, 0u);
+  // Without a reachable frontier the tour says why, as the closest does.
+  FrontierSet far;
+  far.clusters.push_back(Cluster({{5.0, 20.0, 1.5}}));
+  tour.tour_clusters = 8;
+  const PathAnswer none = AnswerPathRequest(request, &far, 1, search, tour);
+  EXPECT_EQ(none.status, PathStatus::kUnreachable);
+  EXPECT_FALSE(none.reason.empty());
+}
+
+TEST(FrontierChoiceConfig, ValidationNamesTheField) {
+  FrontierChoiceConfig config{.ordering = "nearest", .tour_clusters = 13};
+  const std::string errors = ValidateConfig(config, "choice").ToString();
+  EXPECT_NE(errors.find("choice.ordering"), std::string::npos) << errors;
+  EXPECT_NE(errors.find("choice.tour_clusters"), std::string::npos) << errors;
+}
+
 }  // namespace
 }  // namespace glocal::frontiers

@@ -152,28 +152,39 @@ TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
   EXPECT_LT(out.target_O.position().x(), 4.0 - 1.0);
 }
 
-// A 4 m wide, 3 m tall corridor along +x, observed 3 m ahead of the farthest point the robot
-// reached (a crude sensor), flown by a vehicle that moves at most 0.1 m per step and turns at
-// once. Returns the explorer's stats after `steps` steps; every handover (a new local target
-// while the previous one is farther than reached_distance_m) is checked on the way.
-ExplorerStats FlyTheCorridor(const ExplorerConfig& config, int steps) {
+// A 4 m wide, 3 m tall corridor along +x, and with `bend` one that turns left into +y at
+// x = 10, observed up to 3 m beyond the farthest x and y the robot reached (a crude sensor),
+// flown by a vehicle that moves at most 0.1 m per step and turns at once. Returns the explorer's
+// stats after `steps` steps and the farthest point reached; every handover (a new local target
+// while the previous one is farther than reached_distance_m) is checked on the way: close to the
+// viewpoint, turning by at most handover_max_turn_deg, the chord to the next one traversable.
+struct CorridorFlight {
+  ExplorerStats stats;
+  Vector3d reached = Vector3d::Zero();
+  uint64_t sharp_handovers = 0;  // turning by more than 45 degrees
+};
+
+CorridorFlight FlyTheCorridor(const ExplorerConfig& config, int steps, bool bend) {
   test::FakeMap map;
+  const double end_x = bend ? 12.0 : 100.0;
   map.AddObstacle({-10.0, -10.0, -5.0}, {100.0, -2.0, 5.0});
-  map.AddObstacle({-10.0, 2.0, -5.0}, {100.0, 10.0, 5.0});
-  map.AddObstacle({-10.0, -10.0, -5.0}, {100.0, 10.0, -1.5});
-  map.AddObstacle({-10.0, -10.0, 1.5}, {100.0, 10.0, 5.0});
-  map.AddObstacle({-10.0, -10.0, -5.0}, {-2.0, 10.0, 5.0});
+  map.AddObstacle({-10.0, 2.0, -5.0}, {bend ? 8.0 : 100.0, 100.0, 5.0});
+  map.AddObstacle({end_x, -10.0, -5.0}, {end_x + 10.0, 100.0, 5.0});
+  map.AddObstacle({-10.0, -10.0, -5.0}, {100.0, 100.0, -1.5});
+  map.AddObstacle({-10.0, -10.0, 1.5}, {100.0, 100.0, 5.0});
+  map.AddObstacle({-10.0, -10.0, -5.0}, {-2.0, 100.0, 5.0});
   Explorer explorer(config, 1);
   Pose4Dof pose;
   SimTime now = SimTime::Zero();
   const std::map<uint32_t, Pose4Dof> poses;
   bool has_target = false;
   Vector3d target = Vector3d::Zero();
-  double reached_x = 0.0;
+  CorridorFlight flight;
   for (int i = 0; i < steps; ++i) {
-    reached_x = std::max(reached_x, pose.position().x());
+    flight.reached = flight.reached.cwiseMax(pose.position());
     map.ClearObserved();
-    map.AddObserved({-10.0, -10.0, -5.0}, {reached_x + 3.0, 10.0, 5.0});
+    map.AddObserved({-10.0, -10.0, -5.0},
+                    {flight.reached.x() + 3.0, flight.reached.y() + 3.0, 5.0});
     map.SetClearingSphere(pose.position(), config.clearing_radius_m);
     const ExplorerOutput out =
         explorer.Step({.now = now, .T_O_B = pose, .submap_poses = &poses, .answers = {}}, map);
@@ -188,10 +199,12 @@ ExplorerStats FlyTheCorridor(const ExplorerConfig& config, int steps) {
       EXPECT_LE((target - pose.position()).norm(), config.handover_distance_m + 1e-9);
       const Vector3d in = target - pose.position();
       const Vector3d out_dir = next - target;
-      EXPECT_GE(
-          in.dot(out_dir),
-          std::cos(config.handover_max_turn_deg * kDegToRad) * in.norm() * out_dir.norm() - 1e-9)
+      const double cos_turn = in.dot(out_dir) / (in.norm() * out_dir.norm());
+      EXPECT_GE(cos_turn, std::cos(config.handover_max_turn_deg * kDegToRad) - 1e-9)
           << "a handover turned too sharply at step " << i;
+      EXPECT_TRUE(map.SegmentTraversable(pose.position(), next, config.local.robot_radius_m))
+          << "a handover cut a corner through an obstacle at step " << i;
+      if (cos_turn < std::cos(45.0 * kDegToRad)) ++flight.sharp_handovers;
     }
     has_target = true;
     target = next;
@@ -199,22 +212,32 @@ ExplorerStats FlyTheCorridor(const ExplorerConfig& config, int steps) {
     const Vector3d moved = step.norm() <= 0.1 ? step : Vector3d(0.1 * step.normalized());
     pose = Pose4Dof(pose.position() + moved, out.target_O.yaw());
   }
-  return explorer.stats();
+  flight.stats = explorer.stats();
+  return flight;
 }
 
 TEST(Explorer, PicksTheNextViewpointOnTheApproachWithoutCuttingSharpCorners) {
   ExplorerConfig config;
-  const ExplorerStats through = FlyTheCorridor(config, 300);
+  const ExplorerStats through = FlyTheCorridor(config, 300, false).stats;
   EXPECT_GT(through.local_targets, 5u);
   EXPECT_GT(through.handovers, 0u);
   EXPECT_LE(through.handovers, through.local_targets);
   config.handover_distance_m = 0.0;  // stop at every viewpoint
-  const ExplorerStats stopping = FlyTheCorridor(config, 300);
+  const ExplorerStats stopping = FlyTheCorridor(config, 300, false).stats;
   EXPECT_GT(stopping.local_targets, 5u);
   EXPECT_EQ(stopping.handovers, 0u);
   std::cout << "corridor, 30 s: " << through.local_targets << " local targets, "
             << through.handovers << " handed over; without handover " << stopping.local_targets
             << std::endl;
+}
+
+TEST(Explorer, FliesOnAroundACornerOnlyWhereTheChordIsFree) {
+  const CorridorFlight flight = FlyTheCorridor(ExplorerConfig{}, 600, true);
+  EXPECT_GT(flight.reached.y(), 8.0) << "the robot did not get round the corner";
+  EXPECT_GT(flight.stats.handovers, 0u);
+  std::cout << "bent corridor, 60 s: " << flight.stats.local_targets << " local targets, "
+            << flight.stats.handovers << " handed over, " << flight.sharp_handovers
+            << " of them turning by more than 45 degrees" << std::endl;
 }
 
 TEST(Explorer, ConfigValidationNamesTheField) {

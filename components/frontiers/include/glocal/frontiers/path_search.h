@@ -22,7 +22,8 @@
 // bounding sphere, which is consistent, so goal nodes are settled in order of path length: the
 // first one settled is the closest reachable goal, and a goal whose Euclidean distance from the
 // start exceeds the best path length is never expanded. One search answers "the closest of many
-// goals" (FindClosestGoal); FindPath is the same search with one goal.
+// goals" (FindClosestGoal); FindPath is the same search with one goal; FindClosestGoals carries
+// it on to the next goals (the consistent heuristic keeps every settled node optimal).
 //
 // Cost per search: O(E log E) heap operations over the edges and links met, plus the view's
 // checks (start candidates, links, goal points), each O(segment length / sampling).
@@ -111,6 +112,19 @@ struct PathSearchResult {
   bool ok() const { return path.has_value(); }
 };
 
+// Several goals from one search (FindClosestGoals).
+struct ClosestGoals {
+  std::vector<GlobalPath> paths;  // closest first; empty exactly when failure is set
+  // tree_distance_m[i][j]: from goal i's point back to the deepest node its path shares with
+  // goal j's and on to goal j's point, along the search's tree of shortest paths. A path over
+  // the same graph, so at least their shortest distance; equal to it where the corridors
+  // between them have no loops.
+  std::vector<std::vector<double>> tree_distance_m;
+  PathFailure failure = PathFailure::kNone;
+  std::string reason;  // empty on success
+  PathSearchStats stats;
+};
+
 struct PathSearchConfig {
   // The robot's radius in the global map (maze 0.9 m, tunnels 1.2 m; the original's 1.1 / 1.4 m
   // on surface distances, see planning::LocalPlannerConfig): start links, links and
@@ -178,6 +192,10 @@ class PathSearch {
   // A shortest path from start_O to the closest reachable of the goal regions, in one search.
   PathSearchResult FindClosestGoal(const Eigen::Vector3d& start_O,
                                    std::span<const GoalRegion> goals) const;
+  // The same search carried on until max_goals (>= 1) goals are settled or none is left: the
+  // reachable goals closest first, each with its shortest path. Fails only if none is reached.
+  ClosestGoals FindClosestGoals(const Eigen::Vector3d& start_O, std::span<const GoalRegion> goals,
+                                size_t max_goals) const;
 
   const PathSearchConfig& config() const { return config_; }
 

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "glocal/common/config.h"
 #include "glocal/common/transform.h"
 #include "glocal/frontiers/frontier_tracker.h"
 #include "glocal/frontiers/path_search.h"
@@ -117,11 +118,37 @@ struct PathAnswer {
   PathSearchStats stats;
 };
 
+// Which frontier a "closest frontier" request is answered with.
+//   closest  the closest reachable one (the paper's rule);
+//   tour     beyond the paper, as FUEL orders its frontiers: the first of the shortest tour that
+//            starts at the robot and visits the tour_clusters closest reachable ones, with the
+//            search's path lengths from the robot and its tree distances between them
+//            (ClosestGoals). Leaving a near frontier for later is worth it when the others lie
+//            on the far side of it.
+struct FrontierChoiceConfig {
+  std::string ordering = "closest";  // closest | tour
+  int32_t tour_clusters = 8;         // 1..12 (the tour is solved exactly)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("ordering", ordering, "which frontier a request gets: closest | tour");
+    v("tour_clusters", tour_clusters, "reachable frontiers the tour visits, closest first");
+  }
+  void Validate(ConfigErrors& e) const;
+};
+
+// The first stop of the shortest open tour from the start through every goal (Held-Karp, exact;
+// ties go to the lower index): from_start[i] is the cost from the start to goal i, between[i][j]
+// from goal i to goal j. At most 12 goals, at least 1.
+size_t FirstOfShortestTour(std::span<const double> from_start,
+                           const std::vector<std::vector<double>>& between);
+
 // Answers a request with the newest frontier set (`frontiers` null: none computed yet) and the
 // search over the current submaps. "No frontier left" is said only for a set that was checked
 // with at least one submap placed (`submaps` > 0) and that had candidates to check
 // (FrontierSet::explored); a non-finite position is rejected.
 PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* frontiers,
-                             size_t submaps, const PathSearch& search);
+                             size_t submaps, const PathSearch& search,
+                             const FrontierChoiceConfig& choice = {});
 
 }  // namespace glocal::frontiers

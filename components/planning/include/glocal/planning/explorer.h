@@ -54,18 +54,23 @@ struct ExplorerConfig {
   // Unknown space this close to the robot is the lidar's blind zone, not an obstacle.
   double clearing_radius_m = 1.1;
   // A target is reached this close and within this yaw, or after reach_timeout_s plus the
-  // distance at the set-off over the speed.
+  // distance at the set-off over the speed. 180 degrees: the position alone. The lidar sees all
+  // round, so a viewpoint's yaw only tilts its view (the mount's pitch); turning on the spot
+  // for it cost about 60 s of every 450 s up to 90 % coverage in the maze, so the robot turns
+  // while it flies on instead.
   double reached_distance_m = 0.3;
-  double reached_yaw_deg = 5.0;
+  double reached_yaw_deg = 180.0;
   double reach_timeout_s = 2.0;
   // Local planning updates edges and gains this close to the current viewpoint (and within
   // handover_yaw_deg of its yaw) and, if the best next viewpoint continues the flight (not a
-  // reversal, turning by at most handover_max_turn_deg: cutting a sharp corner at speed would
-  // leave the checked edges), flies on to it instead of braking to a stop. Everything else is
-  // decided at the viewpoint. 0 m: always stop at the viewpoint.
+  // reversal, turning by at most handover_max_turn_deg, and the chord from the robot to it
+  // traversable in the window at the local radius, since flying on cuts the corner), flies on to
+  // it instead of braking to a stop. Everything else is decided at the viewpoint. 0 m: always
+  // stop at the viewpoint. Keep it above the vehicle's stopping distance (speed^2 / 2 accel,
+  // 0.5 m at 1 m/s and 1 m/s^2) so that the turn stays short of the viewpoint.
   double handover_distance_m = 0.6;
-  double handover_yaw_deg = 20.0;
-  double handover_max_turn_deg = 45.0;
+  double handover_yaw_deg = 180.0;
+  double handover_max_turn_deg = 120.0;
   // Local planning gives up on a graph this many steps old without any target, and expands at
   // least this many steps after a reset before it may call itself exhausted.
   int32_t min_local_steps = 10;
