@@ -55,14 +55,21 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
       break;
     }
   }
+  if (target == first) {
+    // Nothing the window knows may be in the way; a waypoint that is blocked (a skeleton vertex
+    // placed by a drifted submap close to a wall) is passed over for the next one that is not.
+    while (target < points_O.size() &&
+           !map.SegmentTraversableOptimistic(robot_O, points_O[target], config_.robot_radius_m)) {
+      ++target;
+    }
+    if (target == points_O.size()) {
+      return {.state = FollowState::kBlocked,
+              .target_O = points_O[first],
+              .reason = "the window sees an obstacle on the way to every remaining waypoint"};
+    }
+  }
   skipped_ += target - first;
   waypoints_.erase(waypoints_.begin(), waypoints_.begin() + static_cast<std::ptrdiff_t>(target));
-  if (target == first &&
-      !map.SegmentTraversableOptimistic(robot_O, points_O[target], config_.robot_radius_m)) {
-    return {.state = FollowState::kBlocked,
-            .target_O = points_O[target],
-            .reason = "the window sees an obstacle on the way to the next waypoint"};
-  }
   return {.state = FollowState::kFlying, .target_O = points_O[target], .reason = ""};
 }
 

@@ -77,6 +77,22 @@ TEST(PathFollower, BlockedWhenTheWindowSeesAnObstacleAndFlyingIntoUnknownSpace) 
   EXPECT_EQ(out.skipped(), 0u);
 }
 
+TEST(PathFollower, PassesOverABlockedWaypointForTheNextOneInReach) {
+  test::FakeMap map = Hall();
+  // A pillar on the first waypoint; the second lies out of the hall, in space the window does
+  // not hold (so shortening, which needs known free space, does not reach it), the third
+  // behind the wall.
+  map.AddObstacle({-3.5, -0.5, -2.0}, {-2.5, 0.5, 2.0});
+  PathFollower follower(PathFollowerConfig{}, {{std::nullopt, {-3.0, 0.0, 0.0}},
+                                               {std::nullopt, {-6.0, -14.0, 0.0}},
+                                               {std::nullopt, {5.0, 0.0, 0.0}}});
+  const FollowDecision d = follower.Update({-6.0, 0.0, 0.0}, {}, map);
+  ASSERT_EQ(d.state, FollowState::kFlying) << d.reason;
+  EXPECT_EQ(d.target_O, Vector3d(-6.0, -14.0, 0.0));
+  EXPECT_EQ(follower.skipped(), 1u);
+  EXPECT_EQ(follower.remaining(), 2u);
+}
+
 TEST(PathFollower, ConfigValidationNamesTheField) {
   PathFollowerConfig config;
   config.arrival_radius_m = 0.0;

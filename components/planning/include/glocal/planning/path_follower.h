@@ -7,9 +7,10 @@
 // Each update drops the waypoints the robot reached, then shortens the path: the target is the
 // farthest remaining waypoint that a straight segment from the robot reaches through space the
 // sliding window knows to be free (MapQuery::SegmentTraversable). If none is, the target is the
-// next waypoint, provided nothing the window knows is in the way (SegmentTraversableOptimistic:
-// the window no longer holds most of the way back, and fills in ahead of the robot); otherwise
-// the path is blocked and the caller replans.
+// next waypoint that nothing the window knows blocks (SegmentTraversableOptimistic: the window
+// no longer holds most of the way back, and fills in ahead of the robot), passing over blocked
+// ones (a skeleton vertex a drifted submap placed close to a wall); if every remaining waypoint
+// is blocked, so is the path, and the caller replans.
 
 #include <cstdint>
 #include <map>
