@@ -76,6 +76,7 @@ void ExplorerConfig::Validate(ConfigErrors& e) const {
   e.Check(min_local_steps >= 1, "min_local_steps", min_local_steps, "must be >= 1");
   non_negative("reconsideration_s", reconsideration_s);
   positive("path_response_timeout_s", path_response_timeout_s);
+  non_negative("await_budget_s", await_budget_s);
   e.Check(max_replans >= 0, "max_replans", max_replans, "must be >= 0");
   non_negative("backtrack_distance_m", backtrack_distance_m);
   positive("trajectory_spacing_m", trajectory_spacing_m);
@@ -219,9 +220,7 @@ ExplorerOutput Explorer::Step(const ExplorerInput& input, const MapQuery& map) {
   if (reset_pending_) ResetLocal(input.T_O_B);
 
   // The collision guard: nothing the window knows may lie on the way to the target.
-  const bool flying =
-      target_ && (state_ == ExplorerState::kLocal || state_ == ExplorerState::kGlobal ||
-                  state_ == ExplorerState::kBacktracking);
+  const bool flying = target_ && state_ != ExplorerState::kFinished;
   if (flying && !map.SegmentTraversableOptimistic(
                     input.T_O_B.position(), target_->pose_O.position(), config_.guard_radius_m)) {
     ++stats_.guard_stops;
@@ -237,7 +236,7 @@ ExplorerOutput Explorer::Step(const ExplorerInput& input, const MapQuery& map) {
     case ExplorerState::kLocal:
       return Local(input, map);
     case ExplorerState::kAwaitingPath:
-      return Await(input);
+      return Await(input, map);
     case ExplorerState::kGlobal:
     case ExplorerState::kBacktracking:
       return Follow(input, map);
@@ -312,7 +311,7 @@ ExplorerOutput Explorer::Local(const ExplorerInput& input, const MapQuery& map) 
                "local: flying to a viewpoint");
 }
 
-ExplorerOutput Explorer::Await(const ExplorerInput& input) {
+ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) {
   for (const PathAnswer& a : input.answers) {
     if (a.request_id != awaited_id_) continue;
     switch (a.status) {
@@ -347,6 +346,17 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input) {
   if ((input.now - requested_at_).seconds() > config_.path_response_timeout_s) {
     return Request(input, "the last request went unanswered");
   }
+  if ((input.now - requested_at_).seconds() > config_.await_budget_s) {
+    if (!follower_) follower_.emplace(config_.follower, BacktrackWaypoints());
+    static const std::map<uint32_t, Pose4Dof> kNoPoses;
+    const FollowDecision d = follower_->Update(input.T_O_B.position(), kNoPoses, map);
+    if (d.state == FollowState::kFlying) {
+      const double yaw = HeadingTo(input.T_O_B.position(), d.target_O, input.T_O_B.yaw());
+      return FlyTo(Pose4Dof(d.target_O, yaw), input.now, input.T_O_B,
+                   "awaiting a path, backing along the trajectory");
+    }
+  }
+  target_.reset();
   return Hold(input.T_O_B, "awaiting a path");
 }
 

@@ -133,6 +133,38 @@ TEST(Explorer, AnUnansweredRequestIsSentAgain) {
   EXPECT_EQ(run.explorer.stats().path_requests, 2u);
 }
 
+TEST(Explorer, ASlowAnswerIsAwaitedOnTheMoveBackAlongTheTrajectory) {
+  const test::FakeMap map = ObservedHall();
+  Flight run;
+  // First fly 8 m along x, so that there is a trajectory to go back along.
+  const uint64_t first = run.UntilRequest(map);
+  ASSERT_NE(first, 0u);
+  run.Step(map, {Answer(first, PathAnswer::Status::kFound,
+                        {{std::nullopt, Vector3d(8.0, 0.0, 0.0)},
+                         {std::nullopt, Vector3d(8.0, 1.0, 0.0)}})});
+  const uint64_t id = run.UntilRequest(map, 400);
+  ASSERT_NE(id, 0u);
+  ASSERT_GT(run.pose.position().x(), 7.0);
+  const double budget = ExplorerConfig{}.await_budget_s;
+  ExplorerOutput out;
+  for (int i = 0; i < static_cast<int>(std::lround(budget / 0.1)); ++i) {
+    out = run.Step(map);
+    EXPECT_TRUE(out.hold) << "within the budget the robot waits where it is (step " << i << ")";
+  }
+  // Then it sets off back along its trajectory (the test's vehicle jumps to the target).
+  const Vector3d at_budget = run.pose.position();
+  out = run.Step(map);
+  EXPECT_FALSE(out.hold) << out.reason;
+  EXPECT_EQ(out.reason, "awaiting a path, backing along the trajectory");
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kAwaitingPath);
+  EXPECT_GT((run.pose.position() - at_budget).norm(), 1.0);
+  // The answer, when it comes, is flown as always.
+  run.Step(map, {Answer(id, PathAnswer::Status::kFound, {{std::nullopt, Vector3d(0.0, 5.0, 0.0)},
+                                                         {std::nullopt, Vector3d(0.0, 6.0, 0.0)}})});
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+  EXPECT_EQ(run.explorer.stats().paths_found, 2u);
+}
+
 TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
   test::FakeMap map = ObservedHall();
   Flight run;

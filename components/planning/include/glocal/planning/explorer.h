@@ -8,8 +8,9 @@
 //             a target it drops blocked edges, recomputes the gains and flies to the best
 //             root child. When no viewpoint sees significant unknown volume it asks for the
 //             closest reachable frontier.
-//   awaiting  holds position until the frontier service answers (re-asks after
-//             path_response_timeout_s of sim time; the service answers within a step).
+//   awaiting  holds position until the frontier service answers, for at most await_budget_s;
+//             a slower answer is awaited on the move, back along the own trajectory (re-asks
+//             after path_response_timeout_s; in lockstep the service answers within a step).
 //   global    flies the answer's anchored waypoints (PathFollower); on arrival, or after
 //             max_replans blocked replans, local planning resumes at the robot.
 //   backtrack no frontier is reachable, or no skeleton near the robot to start a path from:
@@ -77,6 +78,9 @@ struct ExplorerConfig {
   // Before reversing along the edge it came by, the local planner expands this long more.
   double reconsideration_s = 2.0;
   double path_response_timeout_s = 2.0;
+  // A search that takes longer than this (real time: the service's step is busy) is waited for
+  // on the move, back along the own trajectory as when backtracking, not hovering.
+  double await_budget_s = 1.0;
   int32_t max_replans = 3;
   double backtrack_distance_m = 5.0;  // maze 5, tunnels 25
   double trajectory_spacing_m = 0.5;
@@ -109,6 +113,8 @@ struct ExplorerConfig {
       "expansion time before the local planner reverses along its last edge");
     v("path_response_timeout_s", path_response_timeout_s,
       "a path request unanswered for this long is sent again");
+    v("await_budget_s", await_budget_s,
+      "hovering while awaiting a path at most this long, then backing along the trajectory");
     v("max_replans", max_replans, "replans of a blocked global path before planning locally");
     v("backtrack_distance_m", backtrack_distance_m,
       "how far back along its trajectory the robot flies when no frontier is reachable");
@@ -186,7 +192,7 @@ class Explorer {
   };
 
   ExplorerOutput Local(const ExplorerInput& input, const MapQuery& map);
-  ExplorerOutput Await(const ExplorerInput& input);
+  ExplorerOutput Await(const ExplorerInput& input, const MapQuery& map);
   ExplorerOutput Follow(const ExplorerInput& input, const MapQuery& map);
   void ResetLocal(const Pose4Dof& T_O_B);
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
