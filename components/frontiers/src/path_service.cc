@@ -245,8 +245,8 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
     if (answer.status == PathStatus::kFound) answer.frontier_id = answer.path.goal_id;
     return answer;
   }
-  ClosestGoals reached = search.FindClosestGoals(request.start_O, goals,
-                                                 static_cast<size_t>(choice.tour_clusters));
+  ClosestGoals reached =
+      search.FindClosestGoals(request.start_O, goals, static_cast<size_t>(choice.tour_clusters));
   if (reached.paths.empty()) {
     return NotFound(reached.failure, std::move(reached.reason), reached.stats);
   }

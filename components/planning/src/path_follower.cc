@@ -9,8 +9,8 @@
 namespace glocal::planning {
 
 void PathFollowerConfig::Validate(ConfigErrors& e) const {
-  e.Check(std::isfinite(robot_radius_m) && robot_radius_m >= 0.0, "robot_radius_m",
-          robot_radius_m, "must be finite and >= 0");
+  e.Check(std::isfinite(robot_radius_m) && robot_radius_m >= 0.0, "robot_radius_m", robot_radius_m,
+          "must be finite and >= 0");
   e.Check(std::isfinite(arrival_radius_m) && arrival_radius_m > 0.0, "arrival_radius_m",
           arrival_radius_m, "must be finite and > 0");
 }
@@ -40,7 +40,8 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
     points_O.push_back(pose->second * w.p);
   }
   size_t first = 0;
-  while (first < points_O.size() && (points_O[first] - robot_O).norm() <= config_.arrival_radius_m) {
+  while (first < points_O.size() &&
+         (points_O[first] - robot_O).norm() <= config_.arrival_radius_m) {
     ++first;
   }
   if (first == points_O.size()) {

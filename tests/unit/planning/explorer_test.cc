@@ -139,9 +139,10 @@ TEST(Explorer, ASlowAnswerIsAwaitedOnTheMoveBackAlongTheTrajectory) {
   // First fly 8 m along x, so that there is a trajectory to go back along.
   const uint64_t first = run.UntilRequest(map);
   ASSERT_NE(first, 0u);
-  run.Step(map, {Answer(first, PathAnswer::Status::kFound,
-                        {{std::nullopt, Vector3d(8.0, 0.0, 0.0)},
-                         {std::nullopt, Vector3d(8.0, 1.0, 0.0)}})});
+  run.Step(
+      map,
+      {Answer(first, PathAnswer::Status::kFound,
+              {{std::nullopt, Vector3d(8.0, 0.0, 0.0)}, {std::nullopt, Vector3d(8.0, 1.0, 0.0)}})});
   const uint64_t id = run.UntilRequest(map, 400);
   ASSERT_NE(id, 0u);
   ASSERT_GT(run.pose.position().x(), 7.0);
@@ -159,8 +160,10 @@ TEST(Explorer, ASlowAnswerIsAwaitedOnTheMoveBackAlongTheTrajectory) {
   EXPECT_EQ(run.explorer.state(), ExplorerState::kAwaitingPath);
   EXPECT_GT((run.pose.position() - at_budget).norm(), 1.0);
   // The answer, when it comes, is flown as always.
-  run.Step(map, {Answer(id, PathAnswer::Status::kFound, {{std::nullopt, Vector3d(0.0, 5.0, 0.0)},
-                                                         {std::nullopt, Vector3d(0.0, 6.0, 0.0)}})});
+  run.Step(
+      map,
+      {Answer(id, PathAnswer::Status::kFound,
+              {{std::nullopt, Vector3d(0.0, 5.0, 0.0)}, {std::nullopt, Vector3d(0.0, 6.0, 0.0)}})});
   EXPECT_EQ(run.explorer.state(), ExplorerState::kGlobal);
   EXPECT_EQ(run.explorer.stats().paths_found, 2u);
 }

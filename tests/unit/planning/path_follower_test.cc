@@ -47,7 +47,8 @@ TEST(PathFollower, AnchoredWaypointsFollowTheirSubmap) {
   const test::FakeMap map = Hall();
   // A waypoint at (1, 0, 0) in submap 7, which sits at (-6, 8, 0) turned by 90 degrees.
   PathFollower follower(PathFollowerConfig{}, {{7u, {1.0, 0.0, 0.0}}});
-  std::map<uint32_t, Pose4Dof> poses{{7u, Pose4Dof(Vector3d(-6.0, 8.0, 0.0), std::numbers::pi / 2)}};
+  std::map<uint32_t, Pose4Dof> poses{
+      {7u, Pose4Dof(Vector3d(-6.0, 8.0, 0.0), std::numbers::pi / 2)}};
   FollowDecision d = follower.Update({-5.0, 0.0, 0.0}, poses, map);
   ASSERT_EQ(d.state, FollowState::kFlying);
   EXPECT_NEAR((d.target_O - Vector3d(-6.0, 9.0, 0.0)).norm(), 0.0, 1e-12);
@@ -69,8 +70,8 @@ TEST(PathFollower, BlockedWhenTheWindowSeesAnObstacleAndFlyingIntoUnknownSpace) 
   EXPECT_EQ(d.state, FollowState::kBlocked);
   EXPECT_FALSE(d.reason.empty());
   // Out of the hall into space the window does not hold: flown (optimistic), not shortened.
-  PathFollower out(PathFollowerConfig{}, {{std::nullopt, {-5.0, -15.0, 0.0}},
-                                          {std::nullopt, {-5.0, -25.0, 0.0}}});
+  PathFollower out(PathFollowerConfig{},
+                   {{std::nullopt, {-5.0, -15.0, 0.0}}, {std::nullopt, {-5.0, -25.0, 0.0}}});
   const FollowDecision o = out.Update({-5.0, -5.0, 0.0}, {}, map);
   ASSERT_EQ(o.state, FollowState::kFlying);
   EXPECT_EQ(o.target_O, Vector3d(-5.0, -15.0, 0.0));

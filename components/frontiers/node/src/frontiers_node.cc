@@ -194,9 +194,8 @@ class FrontiersNode final : public transport::Node {
                                 .to_closest_frontier = r->to_closest_frontier(),
                                 .goal_O = FromWire(r->goal_O())};
       const auto t0 = std::chrono::steady_clock::now();
-      const PathAnswer answer =
-          AnswerPathRequest(request, set_ ? &*set_ : nullptr, tracker_.submaps().size(), search,
-                            config_.choice);
+      const PathAnswer answer = AnswerPathRequest(
+          request, set_ ? &*set_ : nullptr, tracker_.submaps().size(), search, config_.choice);
       const double ms = Ms(std::chrono::steady_clock::now() - t0);
       path_ms_ += ms;
       max_path_ms_ = std::max(max_path_ms_, ms);
