@@ -1,6 +1,9 @@
 #include "glocal/planning/path_follower.h"
 
 #include <cmath>
+#include <iomanip>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -64,9 +67,19 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
       ++target;
     }
     if (target == points_O.size()) {
-      return {.state = FollowState::kBlocked,
-              .target_O = points_O[first],
-              .reason = "the window sees an obstacle on the way to every remaining waypoint"};
+      // Where and how close to an obstacle, for the log (replan loops under drift).
+      std::ostringstream why;
+      why << std::fixed << std::setprecision(2)
+          << "the window sees an obstacle on the way to every remaining waypoint (the next at ("
+          << points_O[first].x() << ", " << points_O[first].y() << ", " << points_O[first].z()
+          << "), window distance ";
+      if (const std::optional<double> d = map.WindowDistance(points_O[first])) {
+        why << *d << " m";
+      } else {
+        why << "unknown";
+      }
+      why << ", " << (points_O.size() - first) << " left)";
+      return {.state = FollowState::kBlocked, .target_O = points_O[first], .reason = why.str()};
     }
   }
   skipped_ += target - first;
