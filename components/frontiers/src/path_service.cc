@@ -240,13 +240,9 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
   for (size_t i = 0; i < frontiers->clusters.size(); ++i) {
     goals.push_back({.id = static_cast<uint32_t>(i), .points_O = frontiers->clusters[i].points_O});
   }
-  if (choice.ordering == "closest") {
-    PathAnswer answer = FromSearch(search.FindClosestGoal(request.start_O, goals));
-    if (answer.status == PathStatus::kFound) answer.frontier_id = answer.path.goal_id;
-    return answer;
-  }
-  ClosestGoals reached =
-      search.FindClosestGoals(request.start_O, goals, static_cast<size_t>(choice.tour_clusters));
+  // The closest frontier is a tour of one.
+  const size_t stops = choice.ordering == "tour" ? static_cast<size_t>(choice.tour_clusters) : 1;
+  ClosestGoals reached = search.FindClosestGoals(request.start_O, goals, stops);
   if (reached.paths.empty()) {
     return NotFound(reached.failure, std::move(reached.reason), reached.stats);
   }

@@ -46,6 +46,12 @@ Eigen::Vector3d SafestNearby(const MapQuery& map, const Eigen::Vector3d& p) {
   return best;
 }
 
+// The newest submap poses, or none.
+const std::map<uint32_t, Pose4Dof>& PosesOf(const ExplorerInput& input) {
+  static const std::map<uint32_t, Pose4Dof> kNoPoses;
+  return input.submap_poses ? *input.submap_poses : kNoPoses;
+}
+
 // A found path ends with the frontier point itself, an unknown voxel the window cannot vouch for
 // (flying to one under an unseen ceiling collided). The skeleton vertex before it sees it from
 // within the goal reach: the flight ends there and local planning goes on.
@@ -193,6 +199,12 @@ ExplorerOutput Explorer::FlyTo(const Pose4Dof& target, const SimTime& now, const
           .request_id = std::nullopt,
           .state = state_,
           .reason = std::move(reason)};
+}
+
+ExplorerOutput Explorer::FlyHeadingTo(const Eigen::Vector3d& target_O, const ExplorerInput& input,
+                                      std::string reason) {
+  const double yaw = HeadingTo(input.T_O_B.position(), target_O, input.T_O_B.yaw());
+  return FlyTo(Pose4Dof(target_O, yaw), input.now, input.T_O_B, std::move(reason));
 }
 
 ExplorerOutput Explorer::Hold(const Pose4Dof& T_O_B, std::string reason) const {
@@ -348,12 +360,9 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
   }
   if ((input.now - requested_at_).seconds() > config_.await_budget_s) {
     if (!follower_) follower_.emplace(config_.follower, BacktrackWaypoints());
-    static const std::map<uint32_t, Pose4Dof> kNoPoses;
-    const FollowDecision d = follower_->Update(input.T_O_B.position(), kNoPoses, map);
+    const FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
     if (d.state == FollowState::kFlying) {
-      const double yaw = HeadingTo(input.T_O_B.position(), d.target_O, input.T_O_B.yaw());
-      return FlyTo(Pose4Dof(d.target_O, yaw), input.now, input.T_O_B,
-                   "awaiting a path, backing along the trajectory");
+      return FlyHeadingTo(d.target_O, input, "awaiting a path, backing along the trajectory");
     }
   }
   target_.reset();
@@ -361,16 +370,12 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
 }
 
 ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map) {
-  static const std::map<uint32_t, Pose4Dof> kNoPoses;
-  const FollowDecision d = follower_->Update(
-      input.T_O_B.position(), input.submap_poses ? *input.submap_poses : kNoPoses, map);
+  const FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
   switch (d.state) {
-    case FollowState::kFlying: {
-      const double yaw = HeadingTo(input.T_O_B.position(), d.target_O, input.T_O_B.yaw());
-      return FlyTo(Pose4Dof(d.target_O, yaw), input.now, input.T_O_B,
-                   state_ == ExplorerState::kGlobal ? "global: flying the path"
-                                                    : "backtracking along the trajectory");
-    }
+    case FollowState::kFlying:
+      return FlyHeadingTo(d.target_O, input,
+                          state_ == ExplorerState::kGlobal ? "global: flying the path"
+                                                           : "backtracking along the trajectory");
     case FollowState::kArrived:
       follower_.reset();
       ResetLocal(input.T_O_B);

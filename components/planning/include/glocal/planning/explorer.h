@@ -198,6 +198,9 @@ class Explorer {
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
   ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
                        std::string reason);
+  // FlyTo facing the way from the robot to the target (path following).
+  ExplorerOutput FlyHeadingTo(const Eigen::Vector3d& target_O, const ExplorerInput& input,
+                              std::string reason);
   ExplorerOutput Hold(const Pose4Dof& T_O_B, std::string reason) const;
   bool Reached(const Pose4Dof& T_O_B, const SimTime& now) const;
   bool NearlyReached(const Pose4Dof& T_O_B) const;
