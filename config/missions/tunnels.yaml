@@ -28,8 +28,8 @@ components:
     planner: explore
     explore:
       local: {robot_radius_m: 1.3, sampling_range_m: 9.0}
-      follower: {robot_radius_m: 1.1}
-      guard_radius_m: 1.1
+      follower: {robot_radius_m: 1.1, squeeze_radius_m: 0.8}
+      guard_radius_m: 0.8
       backtrack_distance_m: 25.0
   sensing:
     place_recognition:

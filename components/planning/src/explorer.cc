@@ -20,32 +20,6 @@ double HeadingTo(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double 
   return d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : otherwise;
 }
 
-// The point near p whose window distance is largest: p itself or one of the 26 neighbour
-// directions at 1 to 5 voxels that a straight line from p reaches (reference §5's fallback).
-Eigen::Vector3d SafestNearby(const MapQuery& map, const Eigen::Vector3d& p) {
-  Eigen::Vector3d best = p;
-  double best_distance = map.WindowDistance(p).value_or(0.0);
-  const double step = map.grid().voxel_size();
-  for (int dz = -1; dz <= 1; ++dz) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
-        const Eigen::Vector3d dir = Eigen::Vector3d(dx, dy, dz).normalized();
-        for (int k = 1; k <= 5; ++k) {
-          const Eigen::Vector3d q = p + dir * (k * step);
-          const std::optional<double> d = map.WindowDistance(q);
-          if (!d || !map.SegmentTraversableOptimistic(p, q, 0.0)) break;
-          if (*d > best_distance) {
-            best_distance = *d;
-            best = q;
-          }
-        }
-      }
-    }
-  }
-  return best;
-}
-
 // The newest submap poses, or none.
 const std::map<uint32_t, Pose4Dof>& PosesOf(const ExplorerInput& input) {
   static const std::map<uint32_t, Pose4Dof> kNoPoses;
@@ -88,6 +62,9 @@ void ExplorerConfig::Validate(ConfigErrors& e) const {
   positive("trajectory_spacing_m", trajectory_spacing_m);
   e.Check(max_unreachable >= 1, "max_unreachable", max_unreachable, "must be >= 1");
   non_negative("guard_radius_m", guard_radius_m);
+  e.Check(guard_radius_m <= follower.squeeze_radius_m, "guard_radius_m", guard_radius_m,
+          "must be <= follower.squeeze_radius_m, or the guard stops every flight through a "
+          "narrow place");
 }
 
 const char* ToString(ExplorerState state) {
@@ -236,7 +213,8 @@ ExplorerOutput Explorer::Step(const ExplorerInput& input, const MapQuery& map) {
   if (flying && !map.SegmentTraversableOptimistic(
                     input.T_O_B.position(), target_->pose_O.position(), config_.guard_radius_m)) {
     ++stats_.guard_stops;
-    const Eigen::Vector3d safe = SafestNearby(map, input.T_O_B.position());
+    const Eigen::Vector3d safe =
+        SafestNearby(map, input.T_O_B.position(), 5 * map.grid().voxel_size());
     ResetLocal(Pose4Dof(safe, input.T_O_B.yaw()));
     follower_.reset();
     // Look back where the obstacle is not.
@@ -361,6 +339,7 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
   if ((input.now - requested_at_).seconds() > config_.await_budget_s) {
     if (!follower_) follower_.emplace(config_.follower, BacktrackWaypoints());
     const FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
+    Count(d);
     if (d.state == FollowState::kFlying) {
       return FlyHeadingTo(d.target_O, input, "awaiting a path, backing along the trajectory");
     }
@@ -369,8 +348,14 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
   return Hold(input.T_O_B, "awaiting a path");
 }
 
+void Explorer::Count(const FollowDecision& d) {
+  stats_.waypoint_repairs += d.repaired;
+  if (d.squeezed) ++stats_.squeezed_steps;
+}
+
 ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map) {
   const FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
+  Count(d);
   switch (d.state) {
     case FollowState::kFlying:
       return FlyHeadingTo(d.target_O, input,

@@ -37,8 +37,8 @@ bool LayerMapQuery::Sphere(const Eigen::Vector3d& p_O, double radius_m, bool opt
   return static_cast<double>(v->distance_m) >= radius_m + voxel::HalfDiagonal(window_.grid());
 }
 
-bool LayerMapQuery::Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
-                            double radius_m, bool optimistic) const {
+bool LayerMapQuery::Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O, double radius_m,
+                            bool optimistic) const {
   if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
     return false;
   }

@@ -16,7 +16,29 @@ void PathFollowerConfig::Validate(ConfigErrors& e) const {
           "must be finite and >= 0");
   e.Check(std::isfinite(arrival_radius_m) && arrival_radius_m > 0.0, "arrival_radius_m",
           arrival_radius_m, "must be finite and > 0");
+  e.Check(std::isfinite(squeeze_radius_m) && squeeze_radius_m >= 0.0 &&
+              squeeze_radius_m <= robot_radius_m,
+          "squeeze_radius_m", squeeze_radius_m, "must be finite and in [0, robot_radius_m]");
+  e.Check(std::isfinite(repair_distance_m) && repair_distance_m >= 0.0, "repair_distance_m",
+          repair_distance_m, "must be finite and >= 0");
 }
+
+namespace {
+
+// "(x, y, z), window distance d m" (or "unknown"), for the log.
+std::string Describe(const Eigen::Vector3d& p, const MapQuery& map) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2) << "(" << p.x() << ", " << p.y() << ", " << p.z()
+      << "), window distance ";
+  if (const std::optional<double> d = map.WindowDistance(p)) {
+    out << *d << " m";
+  } else {
+    out << "unknown";
+  }
+  return out.str();
+}
+
+}  // namespace
 
 PathFollower::PathFollower(const PathFollowerConfig& config, std::vector<PathWaypoint> waypoints)
     : config_(config), waypoints_(std::move(waypoints)) {
@@ -42,6 +64,17 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
     }
     points_O.push_back(pose->second * w.p);
   }
+  size_t repaired = 0;
+  if (config_.repair_distance_m > 0.0) {
+    // A voxel to spare: a segment's end balls are inflated by up to a quarter voxel.
+    const double repair_below = config_.robot_radius_m + map.grid().voxel_size();
+    for (Eigen::Vector3d& p : points_O) {
+      if (map.WindowDistance(p) && !map.SphereTraversable(p, repair_below)) {
+        p = SafestNearby(map, p, config_.repair_distance_m);
+        ++repaired;
+      }
+    }
+  }
   size_t first = 0;
   while (first < points_O.size() &&
          (points_O[first] - robot_O).norm() <= config_.arrival_radius_m) {
@@ -49,7 +82,8 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
   }
   if (first == points_O.size()) {
     waypoints_.clear();
-    return {.state = FollowState::kArrived, .target_O = robot_O, .reason = ""};
+    return {
+        .state = FollowState::kArrived, .target_O = robot_O, .reason = "", .repaired = repaired};
   }
   // Shortening: the farthest waypoint reachable through known free space.
   size_t target = first;
@@ -59,32 +93,43 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
       break;
     }
   }
+  bool squeezed = false;
   if (target == first) {
     // Nothing the window knows may be in the way; a waypoint that is blocked (a skeleton vertex
     // placed by a drifted submap close to a wall) is passed over for the next one that is not.
-    while (target < points_O.size() &&
-           !map.SegmentTraversableOptimistic(robot_O, points_O[target], config_.robot_radius_m)) {
-      ++target;
+    // Where none is at the radius, the narrow place is passed at the squeeze radius.
+    const auto next_in_reach = [&](double radius_m) {
+      size_t j = first;
+      while (j < points_O.size() &&
+             !map.SegmentTraversableOptimistic(robot_O, points_O[j], radius_m)) {
+        ++j;
+      }
+      return j;
+    };
+    target = next_in_reach(config_.robot_radius_m);
+    if (target == points_O.size() && config_.squeeze_radius_m < config_.robot_radius_m) {
+      target = next_in_reach(config_.squeeze_radius_m);
+      squeezed = true;
     }
     if (target == points_O.size()) {
-      // Where and how close to an obstacle, for the log (replan loops under drift).
-      std::ostringstream why;
-      why << std::fixed << std::setprecision(2)
-          << "the window sees an obstacle on the way to every remaining waypoint (the next at ("
-          << points_O[first].x() << ", " << points_O[first].y() << ", " << points_O[first].z()
-          << "), window distance ";
-      if (const std::optional<double> d = map.WindowDistance(points_O[first])) {
-        why << *d << " m";
-      } else {
-        why << "unknown";
-      }
-      why << ", " << (points_O.size() - first) << " left)";
-      return {.state = FollowState::kBlocked, .target_O = points_O[first], .reason = why.str()};
+      // Where and how close to an obstacle, for the log.
+      const std::string why =
+          "the window sees an obstacle on the way to every remaining waypoint (the next at " +
+          Describe(points_O[first], map) + ", " + std::to_string(points_O.size() - first) +
+          " left; the robot at " + Describe(robot_O, map) + ")";
+      return {.state = FollowState::kBlocked,
+              .target_O = points_O[first],
+              .reason = why,
+              .repaired = repaired};
     }
   }
   skipped_ += target - first;
   waypoints_.erase(waypoints_.begin(), waypoints_.begin() + static_cast<std::ptrdiff_t>(target));
-  return {.state = FollowState::kFlying, .target_O = points_O[target], .reason = ""};
+  return {.state = FollowState::kFlying,
+          .target_O = points_O[target],
+          .reason = "",
+          .repaired = repaired,
+          .squeezed = squeezed};
 }
 
 }  // namespace glocal::planning

@@ -283,6 +283,12 @@ TEST(Explorer, ConfigValidationNamesTheField) {
   ASSERT_GE(errors.errors().size(), 2u) << errors.ToString();
   EXPECT_NE(errors.ToString().find("explore.speed_mps"), std::string::npos) << errors.ToString();
   EXPECT_NE(errors.ToString().find("explore.local.robot_radius_m"), std::string::npos);
+  // The guard may not be wider than the narrowest flight.
+  ExplorerConfig wide_guard;
+  wide_guard.guard_radius_m = wide_guard.follower.squeeze_radius_m + 0.1;
+  const ConfigErrors guard_errors = ValidateConfig(wide_guard, "explore");
+  ASSERT_EQ(guard_errors.errors().size(), 1u) << guard_errors.ToString();
+  EXPECT_EQ(guard_errors.errors()[0].path, "explore.guard_radius_m");
 }
 
 }  // namespace

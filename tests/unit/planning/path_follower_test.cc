@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "fake_map.h"
 
@@ -94,12 +96,79 @@ TEST(PathFollower, PassesOverABlockedWaypointForTheNextOneInReach) {
   EXPECT_EQ(follower.remaining(), 2u);
 }
 
+// A 2.4 m wide corridor along x (walls for |y| >= 1.2 m): its centre line clears 1.2 m.
+test::FakeMap Corridor() {
+  test::FakeMap map;
+  map.AddObserved({-10.0, -10.0, -2.0}, {10.0, 10.0, 2.0});
+  map.AddObstacle({-10.0, -10.0, -2.0}, {10.0, -1.2, 2.0});
+  map.AddObstacle({-10.0, 1.2, -2.0}, {10.0, 10.0, 2.0});
+  return map;
+}
+
+TEST(PathFollower, RepairsWaypointsADriftedSubmapPutBesideAWall) {
+  const test::FakeMap map = Corridor();
+  // The path runs 0.5 m from the wall (0.7 m off the centre line), too close for the 0.8 m
+  // radius: a drifted submap's skeleton.
+  const std::vector<PathWaypoint> path{{std::nullopt, {-2.0, 0.7, 0.0}},
+                                       {std::nullopt, {4.0, 0.7, 0.0}}};
+  PathFollowerConfig unrepaired;
+  unrepaired.repair_distance_m = 0.0;
+  PathFollower blocked(unrepaired, path);
+  const FollowDecision b = blocked.Update({-6.0, 0.0, 0.0}, {}, map);
+  EXPECT_EQ(b.state, FollowState::kBlocked);
+  EXPECT_NE(b.reason.find("the robot at (-6.00, 0.00, 0.00), window distance 1.20 m"),
+            std::string::npos)
+      << b.reason;
+
+  // Repaired, each moves to where the window's clearance is largest within 0.6 m: the centre
+  // line, 3 voxels of 0.2 m across (y = 0.1 m, clearing 1.1 m).
+  PathFollower follower(PathFollowerConfig{}, path);
+  FollowDecision d = follower.Update({-6.0, 0.0, 0.0}, {}, map);
+  ASSERT_EQ(d.state, FollowState::kFlying) << d.reason;
+  EXPECT_EQ(d.repaired, 2u);
+  EXPECT_NEAR((d.target_O - Vector3d(4.0, 0.1, 0.0)).norm(), 0.0, 1e-9);
+  // Reached where it was moved to, the path is flown.
+  d = follower.Update({3.9, 0.1, 0.0}, {}, map);
+  EXPECT_EQ(d.state, FollowState::kArrived);
+}
+
+TEST(PathFollower, SqueezesThroughANarrowPlaceOnlyWhereNothingIsInReachAtTheRadius) {
+  test::FakeMap map = Corridor();
+  // For x in [0, 4] the corridor narrows to 1.4 m: 0.7 m of clearance, below the 0.8 m radius
+  // and above the 0.6 m squeeze radius.
+  map.AddObstacle({0.0, -1.2, -2.0}, {4.0, -0.7, 2.0});
+  map.AddObstacle({0.0, 0.7, -2.0}, {4.0, 1.2, 2.0});
+  const std::vector<PathWaypoint> path{{std::nullopt, {-1.0, 0.0, 0.0}},
+                                       {std::nullopt, {6.0, 0.0, 0.0}}};
+  PathFollower follower(PathFollowerConfig{}, path);
+  // Before the narrow place, the first waypoint is in reach at the radius.
+  FollowDecision d = follower.Update({-6.0, 0.0, 0.0}, {}, map);
+  ASSERT_EQ(d.state, FollowState::kFlying) << d.reason;
+  EXPECT_EQ(d.target_O, Vector3d(-1.0, 0.0, 0.0));
+  EXPECT_FALSE(d.squeezed);
+  // There, only the squeeze radius reaches the second.
+  d = follower.Update({-1.0, 0.0, 0.0}, {}, map);
+  ASSERT_EQ(d.state, FollowState::kFlying) << d.reason;
+  EXPECT_EQ(d.target_O, Vector3d(6.0, 0.0, 0.0));
+  EXPECT_TRUE(d.squeezed);
+  // Without a smaller radius the path is blocked.
+  PathFollowerConfig no_squeeze;
+  no_squeeze.squeeze_radius_m = no_squeeze.robot_radius_m;
+  PathFollower strict(no_squeeze, path);
+  EXPECT_EQ(strict.Update({-1.0, 0.0, 0.0}, {}, map).state, FollowState::kBlocked);
+}
+
 TEST(PathFollower, ConfigValidationNamesTheField) {
   PathFollowerConfig config;
   config.arrival_radius_m = 0.0;
   const ConfigErrors errors = ValidateConfig(config, "path_follower");
   ASSERT_EQ(errors.errors().size(), 1u);
   EXPECT_EQ(errors.errors()[0].path, "path_follower.arrival_radius_m");
+  PathFollowerConfig wide;
+  wide.squeeze_radius_m = wide.robot_radius_m + 0.1;
+  const ConfigErrors wide_errors = ValidateConfig(wide, "path_follower");
+  ASSERT_EQ(wide_errors.errors().size(), 1u);
+  EXPECT_EQ(wide_errors.errors()[0].path, "path_follower.squeeze_radius_m");
 }
 
 }  // namespace

@@ -221,6 +221,8 @@ class ExploreNode final : public transport::Node {
             {"backtracks", s.backtracks},
             {"guard_stops", s.guard_stops},
             {"handovers", s.handovers},
+            {"waypoint_repairs", s.waypoint_repairs},
+            {"squeezed_steps", s.squeezed_steps},
             {"gain_evaluations", s.gain_evaluations},
             {"samples_drawn", l.samples_drawn},
             {"samples_accepted", l.samples_accepted},

@@ -85,9 +85,9 @@ struct ExplorerConfig {
   double backtrack_distance_m = 5.0;  // maze 5, tunnels 25
   double trajectory_spacing_m = 0.5;
   int32_t max_unreachable = 5;
-  // The collision guard checks the line to the target with this radius (maze 0.8 m, tunnels
-  // 1.1 m).
-  double guard_radius_m = 0.8;
+  // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
+  // 0.8 m): at most the follower's squeeze radius, the smallest any flight is planned with.
+  double guard_radius_m = 0.6;
 
   template <class V>
   void VisitFields(V& v) {
@@ -165,7 +165,9 @@ struct ExplorerStats {
   uint64_t replans = 0;
   uint64_t backtracks = 0;
   uint64_t guard_stops = 0;
-  uint64_t handovers = 0;  // local targets taken before the previous one was reached
+  uint64_t handovers = 0;         // local targets taken before the previous one was reached
+  uint64_t waypoint_repairs = 0;  // path waypoints moved away from an obstacle (per update)
+  uint64_t squeezed_steps = 0;    // path steps flown at the follower's squeeze radius
   uint64_t gain_evaluations = 0;
 };
 
@@ -194,6 +196,7 @@ class Explorer {
   ExplorerOutput Local(const ExplorerInput& input, const MapQuery& map);
   ExplorerOutput Await(const ExplorerInput& input, const MapQuery& map);
   ExplorerOutput Follow(const ExplorerInput& input, const MapQuery& map);
+  void Count(const FollowDecision& d);
   void ResetLocal(const Pose4Dof& T_O_B);
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
   ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,

@@ -56,4 +56,10 @@ class MapQuery {
   virtual voxel::VoxelState GainState(const voxel::VoxelIndex& v_O) const = 0;
 };
 
+// The point within reach_m of p whose window distance is largest: p itself or a point along one
+// of the 26 neighbour directions, in voxel steps, that a straight line from p reaches through
+// nothing the window knows to be an obstacle (reference §5's fallback). Ties keep the first in a
+// fixed order, so the answer is deterministic.
+Eigen::Vector3d SafestNearby(const MapQuery& map, const Eigen::Vector3d& p, double reach_m);
+
 }  // namespace glocal::planning

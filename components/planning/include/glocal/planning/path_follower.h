@@ -4,13 +4,18 @@
 // submaps and re-resolved with the newest submap poses at every step so that they follow pose
 // corrections, or points fixed in the odometry frame (backtracking along the own trajectory).
 //
-// Each update drops the waypoints the robot reached, then shortens the path: the target is the
+// Each update first repairs the waypoints the window holds but sees too close to an obstacle for
+// the radius: a skeleton vertex that a drifted submap placed beside a wall (under moderate drift
+// the window saw such vertices 0.4-0.9 m from a wall in a corridor whose centre clears 1.2 m) is
+// moved, for this update, to the point of largest window clearance within repair_distance_m
+// (SafestNearby). The window is drift-free around the robot, so it knows where the corridor is.
+// Then it drops the waypoints the robot reached and shortens the path: the target is the
 // farthest remaining waypoint that a straight segment from the robot reaches through space the
 // sliding window knows to be free (MapQuery::SegmentTraversable). If none is, the target is the
 // next waypoint that nothing the window knows blocks (SegmentTraversableOptimistic: the window
 // no longer holds most of the way back, and fills in ahead of the robot), passing over blocked
-// ones (a skeleton vertex a drifted submap placed close to a wall); if every remaining waypoint
-// is blocked, so is the path, and the caller replans.
+// ones; failing that, the same at the smaller squeeze radius (a narrow place). If every
+// remaining waypoint is blocked, so is the path, and the caller replans.
 
 #include <cstdint>
 #include <map>
@@ -30,13 +35,25 @@ struct PathFollowerConfig {
   // Radius the path's segments are checked with in the window (maze 0.8 m, tunnels 1.1 m; the
   // global search plans at the larger global radius; see LocalPlannerConfig on the values).
   double robot_radius_m = 0.8;
+  // Where no waypoint is in reach at robot_radius_m, the next one in reach at this radius is
+  // flown to (a narrow place: a 2.5 m corridor's centre clears about 1.0 m in the window, just
+  // below what a segment at 0.8 m needs; the body's radius is 0.3 m). At most robot_radius_m;
+  // keep the collision guard's radius at or below it.
+  double squeeze_radius_m = 0.6;
   // A waypoint this close is reached.
   double arrival_radius_m = 0.3;
+  // A waypoint the window sees closer to an obstacle than robot_radius_m plus a voxel is moved up
+  // to this far to where the window's clearance is largest (0: never).
+  double repair_distance_m = 0.6;
 
   template <class V>
   void VisitFields(V& v) {
     v("robot_radius_m", robot_radius_m, "radius path segments are checked with in the window");
+    v("squeeze_radius_m", squeeze_radius_m,
+      "radius for narrow places where nothing is in reach at robot_radius_m");
     v("arrival_radius_m", arrival_radius_m, "a waypoint this close is reached");
+    v("repair_distance_m", repair_distance_m,
+      "a waypoint too close to an obstacle in the window is moved up to this far (0: never)");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -56,7 +73,9 @@ enum class FollowState {
 struct FollowDecision {
   FollowState state = FollowState::kFlying;
   Eigen::Vector3d target_O = Eigen::Vector3d::Zero();
-  std::string reason;  // why, when blocked or lost
+  std::string reason;     // why, when blocked or lost
+  size_t repaired = 0;    // waypoints moved away from an obstacle in this update
+  bool squeezed = false;  // the target is in reach only at the squeeze radius
 };
 
 class PathFollower {

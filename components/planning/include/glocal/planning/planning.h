@@ -26,9 +26,7 @@ struct PlanningConfig {
     v("route", route, "planner: route");
     v("explore", explore, "planner: explore");
   }
-  void Validate(ConfigErrors& e) const {
-    e.CheckOneOf("planner", planner, {"explore", "route"});
-  }
+  void Validate(ConfigErrors& e) const { e.CheckOneOf("planner", planner, {"explore", "route"}); }
 };
 
 }  // namespace glocal::planning
