@@ -12,7 +12,8 @@ add_library(glocal_voxel
   src/mesh_extraction.cc
   src/projective_integrator.cc
   src/queries.cc
-  src/spatial_index.cc)
+  src/spatial_index.cc
+  src/voxels.cc)
 target_include_directories(glocal_voxel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(glocal_voxel PUBLIC glocal_common glocal_world Eigen3::Eigen Threads::Threads
   PRIVATE ${PCL_LIBRARIES})

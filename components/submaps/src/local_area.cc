@@ -92,7 +92,8 @@ Result<LocalAreaUpdate> LocalArea::Update(std::span<const voxel::BlockIndex> win
 
 Result<LocalAreaUpdate> LocalArea::Update(std::span<const voxel::BlockIndex> window_blocks_O,
                                           const std::map<uint32_t, Pose4Dof>& poses,
-                                          const SubmapLookup& submaps, const voxel::SpatialIndex& index) {
+                                          const SubmapLookup& submaps,
+                                          const voxel::SpatialIndex& index) {
   const std::vector<uint32_t> overlap = OverlapSet(window_blocks_O, index);
   LocalAreaUpdate update;
   // Everything is checked before anything changes, so a failed update leaves the layer intact.

@@ -354,8 +354,7 @@ Status CheckEnvelope(std::span<const uint8_t> bytes, const Magic& magic, uint32_
   }
   const uint32_t stored_version = LoadU32(&bytes[8]);
   if (stored_version < oldest || stored_version > newest) {
-    return Error{"unsupported format version " + std::to_string(stored_version) +
-                 " (supported: " +
+    return Error{"unsupported format version " + std::to_string(stored_version) + " (supported: " +
                  (oldest == newest ? std::to_string(oldest)
                                    : std::to_string(oldest) + " to " + std::to_string(newest)) +
                  ")"};

@@ -292,7 +292,7 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, uint32_
           continue;
         }
         auto cost = std::make_unique<RegistrationCost>(
-            std::move(points), nodes_.at(read).submap->submap.tsdf,
+            std::move(points), nodes_.at(read).submap->distances,
             config_.registration.min_normal_cos, PointLoss(config_.registration));
         if (cost->CountCorrespondences(p_ref.data(), p_read.data()) <
             config_.registration.min_correspondences) {

@@ -19,13 +19,14 @@ using Matrix4Row = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
 constexpr double kMaxVoxelCoordinate = static_cast<double>(1 << 30);
 
 // Voxel lookups that remember the last block: the 8 neighbours are mostly in one block.
+template <class VoxelT>
 class CachedLookup {
  public:
-  explicit CachedLookup(const voxel::TsdfLayer& layer) : layer_(layer) {}
+  explicit CachedLookup(const voxel::Layer<VoxelT>& layer) : layer_(layer) {}
 
   const voxel::Grid& grid() const { return layer_.grid(); }
 
-  const voxel::TsdfBlock* FindBlock(const voxel::BlockIndex& b) {
+  const voxel::Block<VoxelT>* FindBlock(const voxel::BlockIndex& b) {
     if (!has_block_ || b != block_index_) {
       block_ = layer_.Find(b);
       block_index_ = b;
@@ -33,21 +34,23 @@ class CachedLookup {
     }
     return block_;
   }
-  const voxel::TsdfVoxel* Find(const voxel::VoxelIndex& v) {
+  const VoxelT* Find(const voxel::VoxelIndex& v) {
     const voxel::Grid& grid = layer_.grid();
-    const voxel::TsdfBlock* block = FindBlock(grid.BlockOf(v));
+    const voxel::Block<VoxelT>* block = FindBlock(grid.BlockOf(v));
     return block ? &block->at(grid.Linear(grid.LocalOf(v))) : nullptr;
   }
 
  private:
-  const voxel::TsdfLayer& layer_;
-  const voxel::TsdfBlock* block_ = nullptr;
+  const voxel::Layer<VoxelT>& layer_;
+  const voxel::Block<VoxelT>* block_ = nullptr;
   voxel::BlockIndex block_index_ = voxel::BlockIndex::Zero();
   bool has_block_ = false;
 };
 
-// InterpolateTsdf through a lookup that may be reused across nearby points.
-std::optional<TsdfSample> Interpolate(CachedLookup& lookup, const Eigen::Vector3d& p) {
+// InterpolateTsdf through a lookup that may be reused across nearby points, over TSDF voxels or
+// their compact distances (the same values, so the same result).
+template <class VoxelT>
+std::optional<TsdfSample> Interpolate(CachedLookup<VoxelT>& lookup, const Eigen::Vector3d& p) {
   const voxel::Grid& grid = lookup.grid();
   // Voxel centres sit at half-integers in voxel units (the convention of voxel/queries.cc).
   const Eigen::Vector3d q = p * grid.inv_voxel_size() - Eigen::Vector3d::Constant(0.5);
@@ -58,7 +61,7 @@ std::optional<TsdfSample> Interpolate(CachedLookup& lookup, const Eigen::Vector3
   // The 8 voxels lie in one block unless base is on the block's upper face (~18 % of points).
   const int32_t vps = grid.voxels_per_side();
   const Eigen::Vector3i local = grid.LocalOf(base);
-  const voxel::TsdfBlock* block = nullptr;
+  const voxel::Block<VoxelT>* block = nullptr;
   int32_t base_linear = 0;
   if (local.maxCoeff() < vps - 1) {
     block = lookup.FindBlock(grid.BlockOf(base));
@@ -69,7 +72,7 @@ std::optional<TsdfSample> Interpolate(CachedLookup& lookup, const Eigen::Vector3
   Eigen::Vector3d d_df = Eigen::Vector3d::Zero();
   for (int corner = 0; corner < 8; ++corner) {
     const Eigen::Vector3i offset(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
-    const voxel::TsdfVoxel* voxel =
+    const VoxelT* voxel =
         block != nullptr
             ? &block->at(base_linear + offset.x() + vps * (offset.y() + vps * offset.z()))
             : lookup.Find(base + offset);
@@ -93,7 +96,7 @@ std::optional<TsdfSample> Interpolate(CachedLookup& lookup, const Eigen::Vector3
 std::optional<TsdfSample> Correspondence(const RegistrationPoint& point,
                                          const Eigen::Matrix3d& R_read_ref,
                                          const Eigen::Vector3d& q, double min_normal_cos,
-                                         CachedLookup& lookup) {
+                                         CachedLookup<voxel::DistanceVoxel>& lookup) {
   std::optional<TsdfSample> sample = Interpolate(lookup, q);
   if (!sample) return std::nullopt;
   const double norm = sample->gradient.norm();
@@ -173,7 +176,13 @@ bool RelativePoseCost::Evaluate(double const* const* parameters, double* residua
 }
 
 std::optional<TsdfSample> InterpolateTsdf(const voxel::TsdfLayer& layer, const Eigen::Vector3d& p) {
-  CachedLookup lookup(layer);
+  CachedLookup<voxel::TsdfVoxel> lookup(layer);
+  return Interpolate(lookup, p);
+}
+
+std::optional<TsdfSample> InterpolateTsdf(const voxel::DistanceLayer& layer,
+                                          const Eigen::Vector3d& p) {
+  CachedLookup<voxel::DistanceVoxel> lookup(layer);
   return Interpolate(lookup, p);
 }
 
@@ -188,7 +197,7 @@ std::optional<Eigen::Vector3d> SurfaceNormal(const voxel::TsdfLayer& layer,
 }
 
 RegistrationCost::RegistrationCost(std::vector<RegistrationPoint> points,
-                                   const voxel::TsdfLayer& reading_tsdf, double min_normal_cos,
+                                   const voxel::DistanceLayer& reading_tsdf, double min_normal_cos,
                                    std::unique_ptr<ceres::LossFunction> point_loss)
     : points_(std::move(points)),
       reading_tsdf_(reading_tsdf),
@@ -212,7 +221,7 @@ bool RegistrationCost::Evaluate(double const* const* parameters, double* residua
   const Eigen::Matrix3d R_read_ref = R_read.transpose() * R_ref;
   double* j_ref = jacobians != nullptr ? jacobians[0] : nullptr;
   double* j_read = jacobians != nullptr ? jacobians[1] : nullptr;
-  CachedLookup lookup(reading_tsdf_);
+  CachedLookup<voxel::DistanceVoxel> lookup(reading_tsdf_);
   for (size_t k = 0; k < points_.size(); ++k) {
     const Eigen::Vector3d& p = points_[k].p_ref;
     const Eigen::Vector3d q = R_read_ref * p + t_read_ref;
@@ -268,7 +277,7 @@ int32_t RegistrationCost::CountCorrespondences(const double* ref, const double* 
   const Pose4Dof T_I_read(Eigen::Vector3d(read[0], read[1], read[2]), read[3]);
   const Pose4Dof T_read_ref = T_I_read.Inverse() * T_I_ref;
   const Eigen::Matrix3d R_read_ref = T_read_ref.ToTransform().linear();
-  CachedLookup lookup(reading_tsdf_);
+  CachedLookup<voxel::DistanceVoxel> lookup(reading_tsdf_);
   int32_t n = 0;
   for (const RegistrationPoint& point : points_) {
     if (Correspondence(point, R_read_ref, T_read_ref * point.p_ref, min_normal_cos_, lookup)) ++n;

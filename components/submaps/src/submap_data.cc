@@ -52,6 +52,7 @@ ProcessedSubmap ProcessSubmap(voxel::Submap submap, const SubmapProcessingConfig
                       .surface_M = {},
                       .observed_bounds_M = {}};
   const voxel::TsdfLayer& tsdf = out.submap.tsdf;
+  out.distances = voxel::DistancesOf(tsdf);
   const voxel::Grid& grid = tsdf.grid();
 
   voxel::EsdfIntegrator esdf(config.esdf);

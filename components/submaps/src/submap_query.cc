@@ -36,8 +36,8 @@ void SubmapQueryConfig::Validate(ConfigErrors& e) const {
 }
 
 SubmapQuery::SubmapQuery(const voxel::LayerConfig& layer, const SubmapQueryConfig& config,
-                         const voxel::SpatialIndex& index, const std::map<uint32_t, Pose4Dof>& poses,
-                         SubmapLookup submaps)
+                         const voxel::SpatialIndex& index,
+                         const std::map<uint32_t, Pose4Dof>& poses, SubmapLookup submaps)
     : grid_(layer),
       occupied_distance_m_(static_cast<float>(config.occupied_distance_m)),
       index_(index),

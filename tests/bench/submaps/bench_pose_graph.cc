@@ -1,11 +1,13 @@
 // Pose-graph optimization time against the number of submaps:
-//   BM_Optimize/N/C/S/W one PoseGraph::Optimize from the drifted odometry estimates: N submaps,
+//   BM_Optimize/N/C/S/W/P one PoseGraph::Optimize from the drifted odometry estimates: N submaps,
 //                       odometry + registration edges, C = 1 adds loop closures (so the
 //                       registration-free pre-optimization runs too), S = 0 sparse normal
 //                       Cholesky, 1 sparse Schur, W = registration.window_submaps (0: every
 //                       overlapping pair registered; 15, the default: only pairs with one of the
 //                       newest 15 submaps, older pairs frozen at their relative pose — here the
-//                       drifted one, so compare W runs by time, not by tile_rms_after). Each
+//                       drifted one, so compare W runs by time, not by tile_rms_after), P =
+//                       registration.max_points_per_edge (1000, the default; fewer points
+//                       cost less per iteration, compare tile_rms_after at equal W). Each
 //                       iteration optimizes a fresh copy of the same graph (copy not timed), so
 //                       every run starts from the same state.
 //
@@ -18,10 +20,11 @@
 // Registration pairs are the pairs whose observed bounds intersect at the drifted poses (only
 // submaps of one tile), as the spatial index would give them; loop closures (C = 1) are the
 // true relative poses of the 3 overlapping pairs per tile farthest apart in id (>= 3), with
-// small noise. N = 10 uses the first 10 submaps of one tile. The copies carry the TSDF,
-// isosurface and bounds, not the ESDF (the graph never reads it), to bound memory (~3 MB per
-// copy). The solver time cap is lifted to 120 s so the numbers show the time to convergence;
-// the counter time_capped_at_4s says whether the default 4 s cap would have cut the solve.
+// small noise. N = 10 uses the first 10 submaps of one tile. The copies carry the TSDF, its
+// compact distances, isosurface and bounds, not the ESDF (the graph never reads it), to bound
+// memory (~4 MB per copy). The solver time cap is lifted to 120 s so the numbers show the time to
+// convergence; the counter time_capped_at_4s says whether the default 4 s cap would have cut the
+// solve.
 //
 // Run: bench_pose_graph --benchmark_repetitions=3 (quote the medians)
 
@@ -103,6 +106,7 @@ const Scenario& GetScenario(int64_t n) {
     const ProcessedSubmap& original = flight[static_cast<size_t>(i) % tile];
     ProcessedSubmap copy{.submap = original.submap,
                          .esdf = voxel::EsdfLayer(original.esdf.config()),
+                         .distances = original.distances,
                          .surface_M = original.surface_M,
                          .observed_bounds_M = original.observed_bounds_M};
     copy.submap.id = static_cast<uint32_t>(i);
@@ -160,6 +164,7 @@ void BM_Optimize(benchmark::State& state) {
   config.solver.max_time_s = 120.0;
   config.solver.linear_solver = state.range(2) != 0 ? "sparse_schur" : "sparse_normal_cholesky";
   config.registration.window_submaps = static_cast<int32_t>(state.range(3));
+  config.registration.max_points_per_edge = static_cast<int32_t>(state.range(4));
   PoseGraph base(config);
   for (const auto& [id, s] : scenario.submaps) {
     if (!base.AddSubmap(s).ok()) Fail("AddSubmap failed");
@@ -204,19 +209,25 @@ void BM_Optimize(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Optimize)
-    ->ArgNames({"submaps", "closures", "schur", "window"})
-    ->Args({10, 0, 0, 0})
-    ->Args({10, 1, 0, 0})
-    ->Args({100, 0, 0, 0})
-    ->Args({100, 1, 0, 0})
-    ->Args({100, 1, 1, 0})
-    ->Args({500, 0, 0, 0})
-    ->Args({500, 1, 0, 0})
-    ->Args({500, 1, 1, 0})
-    ->Args({100, 0, 0, 15})
-    ->Args({100, 1, 0, 15})
-    ->Args({500, 0, 0, 15})
-    ->Args({500, 1, 0, 15})
+    ->ArgNames({"submaps", "closures", "schur", "window", "points"})
+    ->Args({10, 0, 0, 0, 1000})
+    ->Args({10, 1, 0, 0, 1000})
+    ->Args({100, 0, 0, 0, 1000})
+    ->Args({100, 1, 0, 0, 1000})
+    ->Args({100, 1, 1, 0, 1000})
+    ->Args({500, 0, 0, 0, 1000})
+    ->Args({500, 1, 0, 0, 1000})
+    ->Args({500, 1, 1, 0, 1000})
+    ->Args({100, 0, 0, 15, 1000})
+    ->Args({100, 1, 0, 15, 1000})
+    ->Args({500, 0, 0, 15, 1000})
+    ->Args({500, 1, 0, 15, 1000})
+    ->Args({100, 0, 0, 0, 500})
+    ->Args({100, 0, 0, 0, 250})
+    ->Args({100, 0, 0, 15, 500})
+    ->Args({100, 1, 0, 15, 500})
+    ->Args({100, 0, 0, 15, 250})
+    ->Args({100, 1, 0, 15, 250})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -169,7 +169,12 @@ TEST(InterpolateTsdf, MatchesTheMapQueryAndItsGradientTheDifferences) {
     const std::optional<float> query =
         voxel::TsdfDistanceAt(tsdf, p, voxel::Interpolation::kTrilinear);
     ASSERT_EQ(sample.has_value(), query.has_value());
+    // The compact distances registration reads give the same sample, bit for bit.
+    const std::optional<TsdfSample> compact = InterpolateTsdf(pair.reading.distances, p);
+    ASSERT_EQ(compact.has_value(), sample.has_value());
     if (!sample) continue;
+    EXPECT_EQ(compact->distance_m, sample->distance_m);
+    EXPECT_EQ(compact->gradient, sample->gradient);
     // The query rounds to float.
     EXPECT_NEAR(sample->distance_m, *query, 1e-6);
     for (int i = 0; i < 3; ++i) {
@@ -249,7 +254,7 @@ TEST(RegistrationCost, AnalyticJacobiansMatchCentralDifferences) {
   for (const char* loss : {"none", "huber"}) {
     std::unique_ptr<ceres::LossFunction> point_loss;
     if (std::string(loss) == "huber") point_loss = std::make_unique<ceres::HuberLoss>(0.05);
-    const RegistrationCost cost(points, pair.reading.submap.tsdf, 0.5, std::move(point_loss));
+    const RegistrationCost cost(points, pair.reading.distances, 0.5, std::move(point_loss));
     for (int trial = 0; trial < 5; ++trial) {
       // Random poses near the truth: the points stay in the reading's truncation band.
       Parameters ref = pair.ref, read = pair.read;
@@ -272,7 +277,7 @@ TEST(RegistrationCost, ResidualIsTheReadingTsdfAtTheMappedPoint) {
   points.push_back(
       {.p_ref = Eigen::Vector3d(500.0, 500.0, 500.0), .normal_ref = Eigen::Vector3d::UnitX()});
   // Normal test off (cosine -1): every point in the observed TSDF corresponds.
-  const RegistrationCost cost(points, pair.reading.submap.tsdf, -1.0, nullptr);
+  const RegistrationCost cost(points, pair.reading.distances, -1.0, nullptr);
   const int n = static_cast<int>(points.size());
   const Parameters ref = {pair.ref[0] + 0.05, pair.ref[1] - 0.04, pair.ref[2], pair.ref[3] + 0.01};
   const Parameters& read = pair.read;
@@ -311,8 +316,8 @@ TEST(RegistrationCost, RobustResidualSquaresToTheLoss) {
   const std::vector<RegistrationPoint> points = pair.Points();
   const int n = static_cast<int>(points.size());
   const double scale = 0.05;
-  const RegistrationCost plain(points, pair.reading.submap.tsdf, 0.5, nullptr);
-  const RegistrationCost robust(points, pair.reading.submap.tsdf, 0.5,
+  const RegistrationCost plain(points, pair.reading.distances, 0.5, nullptr);
+  const RegistrationCost robust(points, pair.reading.distances, 0.5,
                                 std::make_unique<ceres::HuberLoss>(scale));
   // Offset the reference so that many points lie beyond the Huber scale.
   const Parameters ref = {pair.ref[0] + 0.2, pair.ref[1], pair.ref[2], pair.ref[3]};
@@ -337,8 +342,8 @@ TEST(RegistrationCost, NormalTestRejectsTheOtherSideOfASurface) {
   std::vector<RegistrationPoint> points = pair.Points();
   std::vector<RegistrationPoint> flipped = points;
   for (RegistrationPoint& p : flipped) p.normal_ref = -p.normal_ref;
-  const RegistrationCost cost(points, pair.reading.submap.tsdf, 0.5, nullptr);
-  const RegistrationCost flipped_cost(flipped, pair.reading.submap.tsdf, 0.5, nullptr);
+  const RegistrationCost cost(points, pair.reading.distances, 0.5, nullptr);
+  const RegistrationCost flipped_cost(flipped, pair.reading.distances, 0.5, nullptr);
   const int32_t matched = cost.CountCorrespondences(pair.ref.data(), pair.read.data());
   // At the true poses the surfaces agree, so nearly all points match with their own normals
   // and almost none with reversed ones.

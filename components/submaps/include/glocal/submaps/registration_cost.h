@@ -59,12 +59,15 @@ class RelativePoseCost final
 };
 
 // The reading submap's TSDF at p (in its frame M), trilinear over the 8 voxel centres around p,
-// with its gradient; nullopt unless all 8 voxels are observed.
+// with its gradient; nullopt unless all 8 voxels are observed. The same from the TSDF's compact
+// distances (voxel::DistancesOf), bit for bit.
 struct TsdfSample {
   double distance_m = 0.0;
   Eigen::Vector3d gradient = Eigen::Vector3d::Zero();  // d distance / d p
 };
 std::optional<TsdfSample> InterpolateTsdf(const voxel::TsdfLayer& layer, const Eigen::Vector3d& p);
+std::optional<TsdfSample> InterpolateTsdf(const voxel::DistanceLayer& layer,
+                                          const Eigen::Vector3d& p);
 
 // The outward normal of a submap's surface at p: the normalized TSDF gradient; nullopt where
 // the TSDF is not interpolable or flat (the truncated free space).
@@ -103,8 +106,10 @@ struct RegistrationPoint {
 // squared norm is exactly the robust cost and whose gradient is exact.
 class RegistrationCost final : public ceres::CostFunction {
  public:
-  // `reading_tsdf` must outlive the cost; point_loss may be null (plain least squares).
-  RegistrationCost(std::vector<RegistrationPoint> points, const voxel::TsdfLayer& reading_tsdf,
+  // `reading_tsdf` (the reading submap's TSDF distances, voxel::DistancesOf: a solve's cost is
+  // the memory traffic of reading them) must outlive the cost; point_loss may be null (plain
+  // least squares).
+  RegistrationCost(std::vector<RegistrationPoint> points, const voxel::DistanceLayer& reading_tsdf,
                    double min_normal_cos, std::unique_ptr<ceres::LossFunction> point_loss);
 
   bool Evaluate(double const* const* parameters, double* residuals,
@@ -116,7 +121,7 @@ class RegistrationCost final : public ceres::CostFunction {
 
  private:
   std::vector<RegistrationPoint> points_;
-  const voxel::TsdfLayer& reading_tsdf_;
+  const voxel::DistanceLayer& reading_tsdf_;
   double min_normal_cos_;
   std::unique_ptr<ceres::LossFunction> point_loss_;
 };

@@ -2,8 +2,9 @@
 
 // A finished submap as the global map keeps it: the frozen TSDF from the sliding window plus
 // what every later question needs, computed once on arrival (off the receive path) and never
-// again: its ESDF, its isosurface (registration and loop-closure points), the bounds of its
-// observed space and a compact observed-voxel mask (1 bit per voxel).
+// again: its ESDF, its TSDF distances in compact form (registration), its isosurface
+// (registration and loop-closure points), the bounds of its observed space and a compact
+// observed-voxel mask (1 bit per voxel).
 
 #include <cstdint>
 #include <map>
@@ -51,6 +52,8 @@ class ObservedBits {
 struct ProcessedSubmap {
   voxel::Submap submap;   // id, time span, odometry poses, TSDF in M
   voxel::EsdfLayer esdf;  // in M
+  // The TSDF's observed distances alone (4 bytes a voxel), which surface registration reads.
+  voxel::DistanceLayer distances{voxel::LayerConfig{}};
   // Isosurface vertices in M, deduplicated, in a fixed order (blocks in IndexLess order).
   std::vector<Eigen::Vector3f> surface_M;
   // Axis-aligned bounds in M of the observed voxels' cubes (empty when nothing is observed).

@@ -9,7 +9,9 @@
 // are derived only when read. With kWeightScale 2^10 and kDistanceScale 2^14 a voxel takes
 // ~40 000 maximal observations before its weight sum could overflow (the window caps scans).
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "glocal/voxel/layer.h"
 
@@ -54,9 +56,24 @@ struct EsdfVoxel {
   bool operator==(const EsdfVoxel&) const = default;
 };
 
+// A TSDF voxel's distance alone, as a reader that only interpolates distances needs it: 4 bytes
+// instead of the TsdfVoxel's 16, and no division per read. Surface registration reads 8 of them
+// per point at every solver iteration, and its cost is the memory traffic of those reads.
+struct DistanceVoxel {
+  float value = kUnobserved;  // TsdfVoxel::distance_m(), exactly; NaN: never observed
+
+  static constexpr float kUnobserved = std::numeric_limits<float>::quiet_NaN();
+  bool observed() const { return !std::isnan(value); }
+  float distance_m() const { return value; }
+};
+
 using TsdfLayer = Layer<TsdfVoxel>;
 using EsdfLayer = Layer<EsdfVoxel>;
+using DistanceLayer = Layer<DistanceVoxel>;
 using TsdfBlock = Block<TsdfVoxel>;
 using EsdfBlock = Block<EsdfVoxel>;
+
+// The observed distances of a TSDF, block for block (blocks without an observed voxel left out).
+DistanceLayer DistancesOf(const TsdfLayer& tsdf);
 
 }  // namespace glocal::voxel
