@@ -196,6 +196,8 @@ class SubmapsNode final : public transport::Node {
             {"solve_wait_ms", solve_wait_ms_},
             {"max_solve_wait_ms", max_solve_wait_ms_},
             {"frozen_pairs", frozen_pairs_},
+            {"solver_iterations", solver_iterations_},
+            {"registration_points", registration_points_},
             {"last_termination", last_termination_},
             {"local_area_ms", local_area_ms_},
             {"local_area_blocks", map_->local_area().layer().num_blocks()},
@@ -213,6 +215,8 @@ class SubmapsNode final : public transport::Node {
     optimize_ms_ += result.solve_time_s * 1e3;
     max_optimize_ms_ = std::max(max_optimize_ms_, result.solve_time_s * 1e3);
     frozen_pairs_ = result.edges.frozen_pairs;
+    solver_iterations_ += result.iterations;
+    registration_points_ += result.edges.registration_points;
     last_termination_ = std::string(ToString(result.termination));
     if (result.termination == Termination::kTimeCap) {
       spdlog::warn(
@@ -277,6 +281,9 @@ class SubmapsNode final : public transport::Node {
   int32_t frozen_pairs_ = 0;
   double add_ms_ = 0.0, optimize_ms_ = 0.0, max_optimize_ms_ = 0.0, local_area_ms_ = 0.0;
   double solve_wait_ms_ = 0.0, max_solve_wait_ms_ = 0.0;
+  // Summed over solves: Levenberg-Marquardt iterations, registration points (the cost of a
+  // solve is about their product).
+  int64_t solver_iterations_ = 0, registration_points_ = 0;
   std::string last_termination_;
 };
 
