@@ -76,14 +76,18 @@ std::vector<RegistrationPoint> SampleRegistrationPoints(const ProcessedSubmap& r
       std::ceil(config.sampling_ratio * static_cast<double>(reference.surface_M.size())));
   const size_t count =
       std::min({wanted, static_cast<size_t>(config.max_points_per_edge), candidates.size()});
+  if (reference.surface_normals_M.size() != reference.surface_M.size()) {
+    Die("pose graph: submap " + std::to_string(reference.id()) + " has " +
+        std::to_string(reference.surface_normals_M.size()) + " surface normals for " +
+        std::to_string(reference.surface_M.size()) + " surface points");
+  }
   std::vector<RegistrationPoint> points;
   points.reserve(count);
   for (size_t k = 0; k < count; ++k) {
-    const Eigen::Vector3d p =
-        reference.surface_M[candidates[k * candidates.size() / count]].cast<double>();
+    const size_t i = candidates[k * candidates.size() / count];
     // A point whose own TSDF has no normal there cannot pass the normal test; it is dropped.
-    if (const std::optional<Eigen::Vector3d> normal = SurfaceNormal(reference.submap.tsdf, p)) {
-      points.push_back({.p_ref = p, .normal_ref = *normal});
+    if (const std::optional<Eigen::Vector3d>& normal = reference.surface_normals_M[i]) {
+      points.push_back({.p_ref = reference.surface_M[i].cast<double>(), .normal_ref = *normal});
     }
   }
   return points;

@@ -4,6 +4,7 @@
 #include <bit>
 #include <unordered_set>
 
+#include "glocal/submaps/registration_cost.h"
 #include "glocal/voxel/mesh_extraction.h"
 
 namespace glocal::submaps {
@@ -50,6 +51,7 @@ ProcessedSubmap ProcessSubmap(voxel::Submap submap, const SubmapProcessingConfig
   ProcessedSubmap out{.submap = std::move(submap),
                       .esdf = std::move(esdf_layer),
                       .surface_M = {},
+                      .surface_normals_M = {},
                       .observed_bounds_M = {}};
   const voxel::TsdfLayer& tsdf = out.submap.tsdf;
   out.distances = voxel::DistancesOf(tsdf);
@@ -88,6 +90,10 @@ ProcessedSubmap ProcessSubmap(voxel::Submap submap, const SubmapProcessingConfig
   out.surface_M.reserve(mesh.vertices.size() / 3);
   for (const Eigen::Vector3f& v : mesh.vertices) {
     if (seen.insert(v).second) out.surface_M.push_back(v);
+  }
+  out.surface_normals_M.reserve(out.surface_M.size());
+  for (const Eigen::Vector3f& v : out.surface_M) {
+    out.surface_normals_M.push_back(SurfaceNormal(tsdf, v.cast<double>()));
   }
   return out;
 }

@@ -21,10 +21,10 @@
 // submaps of one tile), as the spatial index would give them; loop closures (C = 1) are the
 // true relative poses of the 3 overlapping pairs per tile farthest apart in id (>= 3), with
 // small noise. N = 10 uses the first 10 submaps of one tile. The copies carry the TSDF, its
-// compact distances, isosurface and bounds, not the ESDF (the graph never reads it), to bound
-// memory (~4 MB per copy). The solver time cap is lifted to 120 s so the numbers show the time to
-// convergence; the counter time_capped_at_4s says whether the default 4 s cap would have cut the
-// solve.
+// compact distances, isosurface, normals and bounds, not the ESDF (the graph never reads it), to
+// bound memory (~4 MB per copy). The solver time cap is lifted to 120 s so the numbers show the
+// time to convergence; the counter time_capped_at_4s says whether the default 4 s cap would have
+// cut the solve.
 //
 // Run: bench_pose_graph --benchmark_repetitions=3 (quote the medians)
 
@@ -108,6 +108,7 @@ const Scenario& GetScenario(int64_t n) {
                          .esdf = voxel::EsdfLayer(original.esdf.config()),
                          .distances = original.distances,
                          .surface_M = original.surface_M,
+                         .surface_normals_M = original.surface_normals_M,
                          .observed_bounds_M = original.observed_bounds_M};
     copy.submap.id = static_cast<uint32_t>(i);
     copy.submap.T_O_M = drifted[static_cast<size_t>(i)];

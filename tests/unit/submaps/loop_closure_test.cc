@@ -316,6 +316,7 @@ TEST(LoopClosureRefineWithGicp, RejectsSubmapsThatDoNotOverlap) {
 TEST(LoopClosureRefineWithGicp, RejectsTooFewPoints) {
   ProcessedSubmap sparse = Submap(3);
   sparse.surface_M.resize(50);
+  sparse.surface_normals_M.resize(50);
   const Result<RefinedClosure> refined =
       RefineWithGicp(Submap(2), sparse, TrueRelative(2, 3), LoopClosureConfig{});
   ASSERT_FALSE(refined.ok());

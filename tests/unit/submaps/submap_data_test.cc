@@ -1,9 +1,11 @@
-// Derived submap data: ESDF, isosurface points, observed mask and bounds, pose lookup by time.
+// Derived submap data: ESDF, compact distances, isosurface points and normals, observed mask and
+// bounds, pose lookup by time.
 
 #include "glocal/submaps/submap_data.h"
 
 #include <gtest/gtest.h>
 
+#include "glocal/submaps/registration_cost.h"
 #include "glocal/voxel/queries.h"
 #include "test_support.h"
 
@@ -29,6 +31,30 @@ TEST(SubmapData, MazeSubmapsHaveSurfaceMaskAndBounds) {
       ++checked;
     }
     EXPECT_GT(checked, 10u);
+    // A normal for every isosurface point, as SurfaceNormal gives it, and nearly all have one.
+    ASSERT_EQ(s.surface_normals_M.size(), s.surface_M.size());
+    size_t with_normal = 0;
+    for (size_t k = 0; k < s.surface_M.size(); ++k) {
+      const std::optional<Eigen::Vector3d> n =
+          SurfaceNormal(s.submap.tsdf, s.surface_M[k].cast<double>());
+      ASSERT_EQ(s.surface_normals_M[k].has_value(), n.has_value()) << "point " << k;
+      if (!n) continue;
+      EXPECT_EQ(*s.surface_normals_M[k], *n);
+      ++with_normal;
+    }
+    EXPECT_GT(with_normal, s.surface_M.size() / 2) << "submap " << i;
+    // The compact distances are the TSDF's observed distances, voxel for voxel.
+    s.submap.tsdf.ForEachBlock([&](const voxel::TsdfBlock& b) {
+      const voxel::Block<voxel::DistanceVoxel>* d = s.distances.Find(b.index());
+      for (int32_t v = 0; v < s.grid().voxels_per_block(); ++v) {
+        if (!b.at(v).observed()) {
+          EXPECT_TRUE(d == nullptr || !d->at(v).observed());
+          continue;
+        }
+        ASSERT_NE(d, nullptr);
+        EXPECT_EQ(d->at(v).distance_m(), b.at(v).distance_m());
+      }
+    });
     // The mask holds exactly the observed voxels.
     size_t observed = 0;
     s.submap.tsdf.ForEachBlock([&](const voxel::TsdfBlock& b) {

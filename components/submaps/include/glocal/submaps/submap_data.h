@@ -2,8 +2,8 @@
 
 // A finished submap as the global map keeps it: the frozen TSDF from the sliding window plus
 // what every later question needs, computed once on arrival (off the receive path) and never
-// again: its ESDF, its TSDF distances in compact form (registration), its isosurface
-// (registration and loop-closure points), the bounds of its observed space and a compact
+// again: its ESDF, its TSDF distances in compact form (registration), its isosurface and
+// normals (registration and loop-closure points), the bounds of its observed space and a compact
 // observed-voxel mask (1 bit per voxel).
 
 #include <cstdint>
@@ -56,6 +56,9 @@ struct ProcessedSubmap {
   voxel::DistanceLayer distances{voxel::LayerConfig{}};
   // Isosurface vertices in M, deduplicated, in a fixed order (blocks in IndexLess order).
   std::vector<Eigen::Vector3f> surface_M;
+  // The outward surface normal at each of them (SurfaceNormal of the TSDF; nullopt where it has
+  // none): registration samples its points from these at every problem build.
+  std::vector<std::optional<Eigen::Vector3d>> surface_normals_M;
   // Axis-aligned bounds in M of the observed voxels' cubes (empty when nothing is observed).
   Eigen::AlignedBox3f observed_bounds_M;
   // Blocks with at least one observed voxel, IndexLess order, and their observed voxels.
