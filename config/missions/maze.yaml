@@ -18,5 +18,8 @@ processes:
   - component: planning
   - component: evaluation
 components:
+  frontiers:
+    # The task box (the paper's ROI) in the odometry frame, which starts at the maze's centre.
+    tracker: {bounds_min_m: [-20.0, -20.0, -1.5], bounds_max_m: [20.0, 20.0, 1.5]}
   planning:
     planner: explore

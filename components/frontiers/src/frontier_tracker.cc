@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <unordered_set>
@@ -101,6 +102,39 @@ void FrontierTrackerConfig::Validate(ConfigErrors& e) const {
           "reposition_distance_m", reposition_distance_m, "must be finite and >= 0");
   e.Check(std::isfinite(reposition_yaw_deg) && reposition_yaw_deg >= 0.0, "reposition_yaw_deg",
           reposition_yaw_deg, "must be finite and >= 0");
+  const auto corner = [](const std::vector<double>& c) {
+    return c.size() == 3 &&
+           std::all_of(c.begin(), c.end(), [](double x) { return std::isfinite(x); });
+  };
+  const auto text = [](const std::vector<double>& c) {
+    std::string out = "[";
+    for (size_t i = 0; i < c.size(); ++i) out += (i > 0 ? ", " : "") + std::to_string(c[i]);
+    return out + "]";
+  };
+  if (bounds_min_m.empty() != bounds_max_m.empty()) {
+    const bool min_missing = bounds_min_m.empty();
+    e.Check(false, min_missing ? "bounds_min_m" : "bounds_max_m", std::string("[]"),
+            "must be given with the other corner (both empty: unbounded)");
+  } else if (!bounds_min_m.empty()) {
+    e.Check(corner(bounds_min_m), "bounds_min_m", text(bounds_min_m),
+            "must be 3 finite values: x, y, z");
+    e.Check(corner(bounds_max_m), "bounds_max_m", text(bounds_max_m),
+            "must be 3 finite values: x, y, z");
+    if (corner(bounds_min_m) && corner(bounds_max_m)) {
+      e.Check(bounds_min_m[0] <= bounds_max_m[0] && bounds_min_m[1] <= bounds_max_m[1] &&
+                  bounds_min_m[2] <= bounds_max_m[2],
+              "bounds_max_m", text(bounds_max_m), "must be >= bounds_min_m on every axis");
+    }
+  }
+}
+
+Eigen::AlignedBox3d FrontierTrackerConfig::Bounds() const {
+  if (bounds_min_m.empty()) {
+    const double inf = std::numeric_limits<double>::infinity();
+    return Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-inf), Eigen::Vector3d::Constant(inf));
+  }
+  return Eigen::AlignedBox3d(Eigen::Vector3d(bounds_min_m[0], bounds_min_m[1], bounds_min_m[2]),
+                             Eigen::Vector3d(bounds_max_m[0], bounds_max_m[1], bounds_max_m[2]));
 }
 
 std::vector<std::vector<voxel::VoxelIndex>> RegionGrow(const std::vector<voxel::VoxelIndex>& voxels,
@@ -145,6 +179,7 @@ FrontierTracker::FrontierTracker(const FrontierTrackerConfig& config)
     : config_(config), grid_(config.layer), index_(config.spatial_index) {
   const ConfigErrors errors = ValidateConfig(config_, "frontier_tracker");
   if (!errors.ok()) Die("invalid FrontierTrackerConfig:\n" + errors.ToString());
+  bounds_ = config_.Bounds();
 }
 
 Status FrontierTracker::AddSubmap(SubmapFrontiers submap) {
@@ -340,11 +375,13 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed,
   std::vector<voxel::VoxelIndex> active;
   active.reserve(unobserved_.size());
   for (const voxel::VoxelIndex& v : unobserved_) {
+    if (!bounds_.contains(grid_.Center(v))) continue;
     if (also_observed != nullptr && also_observed->Observed(grid_.Center(v))) continue;
     active.push_back(v);
   }
   out.candidates = slot_of_.size();
   for (const voxel::VoxelIndex& v : window_candidates_O) {
+    if (!bounds_.contains(grid_.Center(v))) continue;
     if (slot_of_.contains(v) || ObservedByASubmap(v)) continue;
     if (also_observed != nullptr && also_observed->Observed(grid_.Center(v))) continue;
     active.push_back(v);

@@ -171,6 +171,30 @@ TEST(FrontierTracker, SubmapsThatObserveEachOthersCandidatesCancelThem) {
   EXPECT_FALSE(set.explored());
 }
 
+// Outside the exploration bounds nothing is a frontier: a ceiling at z = 0.5 m cuts the shell's
+// top layers off (voxel centres at z > 0.5 m), and what is left is still one cluster.
+TEST(FrontierTracker, CandidatesOutsideTheBoundsAreNoFrontier) {
+  FrontierTrackerConfig config = SmallClusters();
+  config.bounds_min_m = {-10.0, -10.0, -10.0};
+  config.bounds_max_m = {10.0, 10.0, 0.5};
+  FrontierTracker tracker(config);
+  const voxel::Submap a = FreeBox(0, At(0, 0, 0), {0, 0, 0}, {4, 4, 4});
+  ASSERT_TRUE(tracker.AddSubmap(ComputeSubmapFrontiers(a, CandidateConfig{})).ok());
+  const FrontierSet set = tracker.Update(nullptr);
+  const voxel::Grid grid{voxel::LayerConfig{}};
+  std::vector<VoxelIndex> expected;
+  for (const VoxelIndex& v : Shell({0, 0, 0}, {4, 4, 4})) {
+    if (grid.Center(v).z() <= 0.5) expected.push_back(v);
+  }
+  ASSERT_LT(expected.size(), Shell({0, 0, 0}, {4, 4, 4}).size());
+  ASSERT_EQ(set.clusters.size(), 1u);
+  EXPECT_EQ(Voxels(set), expected);
+  // Unbounded (the default), the whole shell.
+  FrontierTracker unbounded(SmallClusters());
+  ASSERT_TRUE(unbounded.AddSubmap(ComputeSubmapFrontiers(a, CandidateConfig{})).ok());
+  EXPECT_EQ(Voxels(unbounded.Update(nullptr)), Shell({0, 0, 0}, {4, 4, 4}));
+}
+
 // Moving a submap moves exactly its own frontiers, and where it lands next to another submap
 // they cancel as if it had been there from the start.
 TEST(FrontierTracker, MovingASubmapChangesExactlyItsFrontiers) {
@@ -391,6 +415,16 @@ TEST(FrontierTrackerConfig, ValidationNamesTheField) {
   const ConfigErrors errors = ValidateConfig(config, "frontiers");
   EXPECT_NE(errors.ToString().find("frontiers.min_cluster_voxels"), std::string::npos);
   EXPECT_NE(errors.ToString().find("frontiers.reposition_yaw_deg"), std::string::npos);
+  FrontierTrackerConfig one_corner;
+  one_corner.bounds_min_m = {0.0, 0.0, 0.0};
+  EXPECT_NE(ValidateConfig(one_corner, "frontiers").ToString().find("frontiers.bounds_max_m"),
+            std::string::npos);
+  FrontierTrackerConfig inverted;
+  inverted.bounds_min_m = {0.0, 0.0, 1.0};
+  inverted.bounds_max_m = {1.0, 1.0, 0.0};
+  const ConfigErrors inverted_errors = ValidateConfig(inverted, "frontiers");
+  ASSERT_EQ(inverted_errors.errors().size(), 1u) << inverted_errors.ToString();
+  EXPECT_EQ(inverted_errors.errors()[0].path, "frontiers.bounds_max_m");
 }
 
 // The comparison methods answer the same question: on overlapping, moved submaps and with a

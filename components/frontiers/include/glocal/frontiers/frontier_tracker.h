@@ -74,6 +74,13 @@ struct FrontierTrackerConfig {
   // A submap is re-placed when its pose moved farther than either threshold since it was placed.
   double reposition_distance_m = 0.1;
   double reposition_yaw_deg = 1.0;
+  // The mission's exploration bounds (reference §7's ROI), in the odometry frame: candidates
+  // whose voxel centre lies outside are no frontier. Both empty: unbounded; else 3 values each.
+  // In the maze, unknown space under the floor next to the free voxels a grazing ray left above
+  // it formed clusters nothing could ever observe, and ended 2 of 5 runs at moderate drift as
+  // "no reachable frontier left".
+  std::vector<double> bounds_min_m;
+  std::vector<double> bounds_max_m;
 
   template <class V>
   void VisitFields(V& v) {
@@ -85,8 +92,13 @@ struct FrontierTrackerConfig {
       "a submap's candidates move with it once it moved farther than this");
     v("reposition_yaw_deg", reposition_yaw_deg,
       "a submap's candidates move with it once it turned by more than this");
+    v("bounds_min_m", bounds_min_m,
+      "exploration bounds in the odometry frame, lower corner x, y, z (empty: unbounded)");
+    v("bounds_max_m", bounds_max_m, "... upper corner x, y, z (empty: unbounded)");
   }
   void Validate(ConfigErrors& e) const;
+  // The bounds as a box (the whole space when unbounded). The config must be valid.
+  Eigen::AlignedBox3d Bounds() const;
 };
 
 // Groups voxels (IndexLess order, distinct) by 26-connected region growing, seeded in that
@@ -150,6 +162,7 @@ class FrontierTracker {
   voxel::Grid grid_;
   voxel::SpatialIndex index_;
   std::map<uint32_t, SubmapFrontiers> submaps_;
+  Eigen::AlignedBox3d bounds_;
   std::map<uint32_t, Placement> placed_;
   std::map<uint32_t, Pose4Dof> newest_poses_;
   // The candidates (the spatial hash: voxel -> slot in entries_, slots reused through
