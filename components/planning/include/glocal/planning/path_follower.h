@@ -6,8 +6,8 @@
 //
 // Each update first repairs the waypoints the window holds but sees too close to an obstacle for
 // the radius: a skeleton vertex that a drifted submap placed beside a wall (under moderate drift
-// the window saw such vertices 0.4-0.9 m from a wall in a corridor whose centre clears 1.2 m) is
-// moved, for this update, to the point of largest window clearance within repair_distance_m
+// the window saw such vertices 0.0-0.9 m from a wall in the maze's corridors) is moved, for this
+// update, to the point of largest window clearance within repair_distance_m
 // (SafestNearby). The window is drift-free around the robot, so it knows where the corridor is.
 // Then it drops the waypoints the robot reached and shortens the path: the target is the
 // farthest remaining waypoint that a straight segment from the robot reaches through space the
