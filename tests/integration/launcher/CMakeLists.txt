@@ -17,3 +17,8 @@ glocal_gtest_case(integration_launcher integration.launcher.sigint LauncherInter
 glocal_gtest_case(integration_launcher integration.launcher.bad_config LauncherBadConfig.* 186 300)
 glocal_gtest_case(integration_launcher integration.launcher.compose LauncherCompose.* 187 300)
 glocal_gtest_case(integration_launcher integration.launcher.experiment LauncherExperiment.* 190 1200)
+# These three check that a run leaves nothing in /dev/shm; a process another test SIGKILLs
+# meanwhile leaves Fast DDS port files there until its own launcher removes them, which they
+# would count (seen once under ctest -j2). Every test that SIGKILLs a DDS process takes the lock.
+set_tests_properties(integration.launcher.sigkill_ends_run integration.launcher.sigkill_restart
+  integration.launcher.sigint PROPERTIES RESOURCE_LOCK dev_shm)

@@ -12,3 +12,5 @@ glocal_target_options(integration_submaps)
 
 glocal_gtest_case(integration_submaps integration.submaps.restart
   SubmapsRun.RestartAfterSigkillResumesWithTheSameSubmapsAndPoses 215 900)
+# It SIGKILLs a component: see the dev_shm lock in launcher/.
+set_tests_properties(integration.submaps.restart PROPERTIES RESOURCE_LOCK dev_shm)
