@@ -208,24 +208,61 @@ std::map<uint32_t, Pose4Dof> FrontierTracker::placed_poses() const {
   return out;
 }
 
-void FrontierTracker::SetObservers(Entry& entry, int32_t observers) {
-  if (observers < 0) Die("frontiers: negative observer count");
-  if (entry.observers == 0 && observers > 0) unobserved_.erase(entry.voxel);
-  if (entry.observers > 0 && observers == 0) unobserved_.insert(entry.voxel);
-  entry.observers = observers;
+std::vector<FrontierTracker::Observer> FrontierTracker::ObserversAt(
+    const Eigen::Vector3d& c_O) const {
+  std::vector<Observer> out;
+  for (uint32_t id : index_.SubmapsAt(c_O)) {
+    const auto placed = placed_.find(id);
+    if (placed == placed_.end()) continue;
+    out.push_back({.id = id,
+                   .placement = &placed->second,
+                   .observed = ObservedMask::Lookup(submaps_.at(id).observed)});
+  }
+  return out;
 }
 
-void FrontierTracker::CountObservations(uint32_t id, const Placement& p, int32_t delta) {
+uint32_t FrontierTracker::FirstWitness(std::vector<Observer>& observers,
+                                       const Eigen::Vector3d& c_O) {
+  for (Observer& o : observers) {
+    ++rechecked_;
+    if (o.observed.Observed(grid_.VoxelOf(o.placement->T_M_O * c_O))) return o.id;
+  }
+  return kNoWitness;
+}
+
+void FrontierTracker::WitnessBy(uint32_t id, const Placement& p) {
   // The index's cells of the submap cover its observed blocks: nothing outside can be observed.
   ObservedMask::Lookup observed(submaps_.at(id).observed);
   for (const voxel::CellIndex& cell : index_.CellsOf(id)) {
     const auto bucket = buckets_.find(cell);
     if (bucket == buckets_.end()) continue;
-    for (const uint32_t slot : bucket->second) {
+    for (Member& m : bucket->second) {
+      if (m.witness != kNoWitness) continue;
       ++rechecked_;
-      Entry& entry = entries_[slot];
-      if (!observed.Observed(grid_.VoxelOf(p.T_M_O * grid_.Center(entry.voxel)))) continue;
-      SetObservers(entry, entry.observers + delta);
+      const voxel::VoxelIndex& v = entries_[m.slot].voxel;
+      if (!observed.Observed(grid_.VoxelOf(p.T_M_O * grid_.Center(v)))) continue;
+      m.witness = id;
+      unobserved_.erase(v);
+    }
+  }
+}
+
+void FrontierTracker::Rewitness(uint32_t id, const std::vector<voxel::CellIndex>& cells) {
+  for (const voxel::CellIndex& cell : cells) {
+    const auto bucket = buckets_.find(cell);
+    if (bucket == buckets_.end()) continue;
+    std::vector<Observer> observers;
+    bool have_observers = false;
+    for (Member& m : bucket->second) {
+      if (m.witness != id) continue;
+      const voxel::VoxelIndex& v = entries_[m.slot].voxel;
+      const Eigen::Vector3d c_O = grid_.Center(v);
+      if (!have_observers) {  // the cell's placed submaps, looked up once
+        observers = ObserversAt(c_O);
+        have_observers = true;
+      }
+      m.witness = FirstWitness(observers, c_O);
+      if (m.witness == kNoWitness) unobserved_.insert(v);
     }
   }
 }
@@ -257,18 +294,13 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   }
   std::sort(p.voxels_O.begin(), p.voxels_O.end(), voxel::IndexLess);
   p.voxels_O.erase(std::unique(p.voxels_O.begin(), p.voxels_O.end()), p.voxels_O.end());
-  // The candidates already there that this submap observes, then its own (which it does not).
+  // The candidates already there that nothing observed yet and this submap observes, then its
+  // own (which it does not).
   index_.Insert(id, T_O_M, grid_, s.observed.blocks());
-  CountObservations(id, p, +1);
-  // New candidates are counted over the placed submaps of their cell; consecutive candidates
-  // (IndexLess order) mostly share a cell, whose submaps are looked up once.
-  struct Observer {
-    const Placement* placement;
-    ObservedMask::Lookup observed;
-  };
-  std::vector<Observer> observers;
-  bool have_cell = false;
-  voxel::CellIndex cell = voxel::CellIndex::Zero();
+  WitnessBy(id, p);
+  // A new candidate's witness is searched among the placed submaps of its cell (this one is
+  // not placed yet), each cell's looked up once.
+  std::unordered_map<voxel::CellIndex, std::vector<Observer>, voxel::IndexHash> observers_in;
   for (const voxel::VoxelIndex& v : p.voxels_O) {
     const auto [it, inserted] = slot_of_.try_emplace(v, 0);
     if (!inserted) {
@@ -285,27 +317,16 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
     Entry& entry = entries_[it->second];
     entry.voxel = v;
     entry.owners.assign(1, id);
-    entry.observers = 0;
     const Eigen::Vector3d c_O = grid_.Center(v);
     const voxel::CellIndex here = index_.CellOf(c_O);
-    std::vector<uint32_t>& bucket = buckets_[here];
+    auto observers = observers_in.find(here);
+    if (observers == observers_in.end()) {
+      observers = observers_in.emplace(here, ObserversAt(c_O)).first;
+    }
+    std::vector<Member>& bucket = buckets_[here];
     entry.bucket_slot = static_cast<uint32_t>(bucket.size());
-    bucket.push_back(it->second);
-    if (!have_cell || here != cell) {
-      observers.clear();
-      for (uint32_t other : index_.SubmapsAt(c_O)) {
-        const auto placed = placed_.find(other);
-        if (placed == placed_.end()) continue;
-        observers.push_back({&placed->second, ObservedMask::Lookup(submaps_.at(other).observed)});
-      }
-      cell = here;
-      have_cell = true;
-    }
-    for (Observer& o : observers) {
-      if (o.observed.Observed(grid_.VoxelOf(o.placement->T_M_O * c_O))) ++entry.observers;
-    }
-    ++rechecked_;
-    if (entry.observers == 0) unobserved_.insert(v);
+    bucket.push_back({.slot = it->second, .witness = FirstWitness(observers->second, c_O)});
+    if (bucket.back().witness == kNoWitness) unobserved_.insert(v);
   }
   placed_.insert_or_assign(id, std::move(p));
 }
@@ -313,7 +334,7 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
 void FrontierTracker::Unplace(uint32_t id) {
   const Placement p = std::move(placed_.at(id));
   placed_.erase(id);
-  CountObservations(id, p, -1);
+  const std::vector<voxel::CellIndex> cells = index_.CellsOf(id);
   index_.Remove(id);
   for (const voxel::VoxelIndex& v : p.voxels_O) {
     const auto it = slot_of_.find(v);
@@ -325,19 +346,21 @@ void FrontierTracker::Unplace(uint32_t id) {
     owners.erase(std::remove(owners.begin(), owners.end(), id), owners.end());
     if (!owners.empty()) continue;
     const voxel::CellIndex cell = index_.CellOf(grid_.Center(v));
-    std::vector<uint32_t>& bucket = buckets_.at(cell);
-    if (entry.bucket_slot >= bucket.size() || bucket[entry.bucket_slot] != slot) {
+    std::vector<Member>& bucket = buckets_.at(cell);
+    if (entry.bucket_slot >= bucket.size() || bucket[entry.bucket_slot].slot != slot) {
       Die("frontiers: a candidate is missing from its cell");
     }
-    // Order within a cell does not matter: counts commute.
+    // Order within a cell does not matter: witnesses are per candidate.
     bucket[entry.bucket_slot] = bucket.back();
-    entries_[bucket.back()].bucket_slot = entry.bucket_slot;
+    entries_[bucket.back().slot].bucket_slot = entry.bucket_slot;
     bucket.pop_back();
     if (bucket.empty()) buckets_.erase(cell);
     unobserved_.erase(v);
     slot_of_.erase(it);
     free_slots_.push_back(slot);
   }
+  // The candidates it was the witness of need another one (or none is left).
+  Rewitness(id, cells);
 }
 
 bool FrontierTracker::ObservedByASubmap(const voxel::VoxelIndex& v_O) const {

@@ -131,12 +131,13 @@ void Count(benchmark::State& state, const FrontierSet& set) {
 
 void BM_OursArrival(benchmark::State& state) {
   const size_t n = static_cast<size_t>(state.range(0));
-  const FrontierTracker before = TrackerWith(n - 1);
   FrontierSet set;
   double add_s = 0.0, update_s = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
-    FrontierTracker tracker = before;
+    // Built as the service builds it, not copied: a copy's containers have no spare capacity,
+    // so its first new candidate would reallocate all of them (measured: 40 % of an arrival).
+    FrontierTracker tracker = TrackerWith(n - 1);
     SubmapFrontiers arrival = Flight().frontiers[n - 1];
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
@@ -220,7 +221,8 @@ void Sizes(benchmark::internal::Benchmark* b) {
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
-BENCHMARK(BM_OursArrival)->Apply(Sizes);
+// A fixed count: every iteration builds the tracker of n - 1 submaps first (untimed).
+BENCHMARK(BM_OursArrival)->Apply(Sizes)->Iterations(20);
 BENCHMARK(BM_OursAllMoved)->Apply(Sizes);
 BENCHMARK(BM_Merged)->Apply(Sizes);
 BENCHMARK(BM_Submap)->Apply(Sizes);

@@ -8,14 +8,18 @@
 // a minimum size are dropped. An empty set after a complete check means "explored".
 //
 // Incremental: a submap is placed when it arrives and re-placed only when its pose moved by more
-// than a threshold. Every candidate keeps the number of placed submaps that observe it; placing
-// or removing a submap changes only the counts in its spatial-index cells, by one lookup in it
-// each (a candidate's owners never observe it: it is unknown to them by construction), and a new
-// candidate is counted once over the submaps the spatial index lists there. Placing a submap
-// thus costs O(its candidates + the candidates inside its bounds), independent of the mission's
-// length; an update then costs O(active candidates) for the window check and the clustering.
+// than a threshold. Every candidate keeps one placed submap that observes it, its witness (a
+// candidate's owners never observe it: it is unknown to them by construction). Placing a submap
+// tests only the candidates without a witness in its spatial-index cells, and a new candidate's
+// witness is searched once over the submaps the index lists there; removing a submap searches
+// new witnesses only for the candidates it was the witness of. A candidate is active exactly
+// when no placed submap observes it, whatever the order of placements, so the sets equal those
+// of observer counts (the previous design, which tested every candidate in a placed or removed
+// submap's cells: 12.7 M tests when the 100 submaps of the maze bench all moved) at a fraction
+// of the tests. An update then costs O(active candidates) for the window check and clustering.
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <unordered_map>
 #include <unordered_set>
@@ -56,7 +60,7 @@ struct FrontierSet {
   uint64_t window_candidates = 0;  // of them, the window's own that no submap observes (Ours)
   uint64_t active = 0;             // observed by nothing
   uint64_t small_clusters = 0;     // dropped, below the minimum size
-  uint64_t rechecked = 0;          // observer counts looked at by placements since the last update
+  uint64_t rechecked = 0;          // observation tests by placements since the last update
   uint64_t replaced = 0;           // submaps re-placed because their pose moved
   // No cluster left of a map that has frontier candidates at all: submaps without a single
   // candidate (nothing observed yet, e.g. a robot that has not moved) say nothing about the rest
@@ -137,24 +141,40 @@ class FrontierTracker {
   const voxel::SpatialIndex& spatial_index() const { return index_; }
 
  private:
+  // No placed submap observes the candidate.
+  static constexpr uint32_t kNoWitness = std::numeric_limits<uint32_t>::max();
   struct Entry {
     voxel::VoxelIndex voxel;
     std::vector<uint32_t> owners;  // sorted; empty: the slot is free
-    int32_t observers = 0;         // placed submaps observing it
     uint32_t bucket_slot = 0;      // its position in its cell's bucket
+  };
+  // A candidate in its cell's bucket, with one placed submap that observes it, its witness.
+  struct Member {
+    uint32_t slot = 0;  // in entries_
+    uint32_t witness = kNoWitness;
   };
   struct Placement {
     Pose4Dof T_O_M;
     Transform T_M_O;                          // its inverse, for voxel lookups
     std::vector<voxel::VoxelIndex> voxels_O;  // its candidates at that pose, IndexLess, distinct
   };
+  struct Observer {
+    uint32_t id = 0;
+    const Placement* placement = nullptr;
+    ObservedMask::Lookup observed;
+  };
 
   void Place(uint32_t id, const Pose4Dof& T_O_M);
   void Unplace(uint32_t id);
-  // Adds `delta` to the count of every candidate in the submap's index cells that it observes
-  // (the submap must be in the index).
-  void CountObservations(uint32_t id, const Placement& p, int32_t delta);
-  void SetObservers(Entry& entry, int32_t observers);
+  // Makes the submap (placed at p, in the index) the witness of the candidates in its index
+  // cells that had none and that it observes.
+  void WitnessBy(uint32_t id, const Placement& p);
+  // Gives the candidates in `cells` whose witness was `id` (no longer placed) another one.
+  void Rewitness(uint32_t id, const std::vector<voxel::CellIndex>& cells);
+  // The placed submaps the index lists at c_O, in id order.
+  std::vector<Observer> ObserversAt(const Eigen::Vector3d& c_O) const;
+  // The first of them observing c_O, or kNoWitness.
+  uint32_t FirstWitness(std::vector<Observer>& observers, const Eigen::Vector3d& c_O);
   // Some placed submap observes the voxel of O.
   bool ObservedByASubmap(const voxel::VoxelIndex& v_O) const;
 
@@ -171,8 +191,8 @@ class FrontierTracker {
   std::vector<Entry> entries_;
   std::vector<uint32_t> free_slots_;
   std::unordered_map<voxel::VoxelIndex, uint32_t, voxel::IndexHash> slot_of_;
-  std::unordered_map<voxel::CellIndex, std::vector<uint32_t>, voxel::IndexHash> buckets_;
-  // Entries no submap observes.
+  std::unordered_map<voxel::CellIndex, std::vector<Member>, voxel::IndexHash> buckets_;
+  // Entries no placed submap observes (those without a witness).
   std::unordered_set<voxel::VoxelIndex, voxel::IndexHash> unobserved_;
   uint64_t rechecked_ = 0;
 };
