@@ -288,21 +288,18 @@ SolveReport PoseGraph::Solve(std::map<uint32_t, Parameters>& parameters, uint32_
       for (const auto& [ref, read] : {std::pair{a, b}, std::pair{b, a}}) {
         Parameters& p_ref = parameters.at(ref);
         Parameters& p_read = parameters.at(read);
-        std::vector<RegistrationPoint> points = SampleRegistrationPoints(
-            *nodes_.at(ref).submap, *nodes_.at(read).submap, FromParameters(p_ref),
-            FromParameters(p_read), config_.registration);
+        const voxel::DistanceLayer& reading = nodes_.at(read).submap->distances;
+        std::vector<RegistrationPoint> points = CorrespondingPoints(
+            SampleRegistrationPoints(*nodes_.at(ref).submap, *nodes_.at(read).submap,
+                                     FromParameters(p_ref), FromParameters(p_read),
+                                     config_.registration),
+            reading, config_.registration.min_normal_cos, p_ref.data(), p_read.data());
         if (points.size() < static_cast<size_t>(config_.registration.min_correspondences)) {
           ++report.edges.registration_skipped;
           continue;
         }
-        auto cost = std::make_unique<RegistrationCost>(
-            std::move(points), nodes_.at(read).submap->distances,
-            config_.registration.min_normal_cos, PointLoss(config_.registration));
-        if (cost->CountCorrespondences(p_ref.data(), p_read.data()) <
-            config_.registration.min_correspondences) {
-          ++report.edges.registration_skipped;
-          continue;
-        }
+        auto cost = std::make_unique<RegistrationCost>(std::move(points), reading,
+                                                       PointLoss(config_.registration));
         report.edges.registration_points += static_cast<int64_t>(cost->num_points());
         ++report.edges.registration_blocks;
         problem.AddResidualBlock(cost.release(), nullptr, p_ref.data(), p_read.data());

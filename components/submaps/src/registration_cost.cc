@@ -197,12 +197,9 @@ std::optional<Eigen::Vector3d> SurfaceNormal(const voxel::TsdfLayer& layer,
 }
 
 RegistrationCost::RegistrationCost(std::vector<RegistrationPoint> points,
-                                   const voxel::DistanceLayer& reading_tsdf, double min_normal_cos,
+                                   const voxel::DistanceLayer& reading_tsdf,
                                    std::unique_ptr<ceres::LossFunction> point_loss)
-    : points_(std::move(points)),
-      reading_tsdf_(reading_tsdf),
-      min_normal_cos_(min_normal_cos),
-      point_loss_(std::move(point_loss)) {
+    : points_(std::move(points)), reading_tsdf_(reading_tsdf), point_loss_(std::move(point_loss)) {
   if (points_.empty()) Die("RegistrationCost: needs at least one point");
   set_num_residuals(static_cast<int>(points_.size()));
   mutable_parameter_block_sizes()->push_back(kPoseParameters);
@@ -225,8 +222,7 @@ bool RegistrationCost::Evaluate(double const* const* parameters, double* residua
   for (size_t k = 0; k < points_.size(); ++k) {
     const Eigen::Vector3d& p = points_[k].p_ref;
     const Eigen::Vector3d q = R_read_ref * p + t_read_ref;
-    const std::optional<TsdfSample> sample =
-        Correspondence(points_[k], R_read_ref, q, min_normal_cos_, lookup);
+    const std::optional<TsdfSample> sample = Interpolate(lookup, q);
     double* row_ref = j_ref != nullptr ? j_ref + kPoseParameters * k : nullptr;
     double* row_read = j_read != nullptr ? j_read + kPoseParameters * k : nullptr;
     if (!sample) {
@@ -272,17 +268,20 @@ bool RegistrationCost::Evaluate(double const* const* parameters, double* residua
   return true;
 }
 
-int32_t RegistrationCost::CountCorrespondences(const double* ref, const double* read) const {
+std::vector<RegistrationPoint> CorrespondingPoints(std::vector<RegistrationPoint> points,
+                                                   const voxel::DistanceLayer& reading_tsdf,
+                                                   double min_normal_cos, const double* ref,
+                                                   const double* read) {
   const Pose4Dof T_I_ref(Eigen::Vector3d(ref[0], ref[1], ref[2]), ref[3]);
   const Pose4Dof T_I_read(Eigen::Vector3d(read[0], read[1], read[2]), read[3]);
   const Pose4Dof T_read_ref = T_I_read.Inverse() * T_I_ref;
   const Eigen::Matrix3d R_read_ref = T_read_ref.ToTransform().linear();
-  CachedLookup<voxel::DistanceVoxel> lookup(reading_tsdf_);
-  int32_t n = 0;
-  for (const RegistrationPoint& point : points_) {
-    if (Correspondence(point, R_read_ref, T_read_ref * point.p_ref, min_normal_cos_, lookup)) ++n;
-  }
-  return n;
+  CachedLookup<voxel::DistanceVoxel> lookup(reading_tsdf);
+  const auto lost = [&](const RegistrationPoint& point) {
+    return !Correspondence(point, R_read_ref, T_read_ref * point.p_ref, min_normal_cos, lookup);
+  };
+  points.erase(std::remove_if(points.begin(), points.end(), lost), points.end());
+  return points;
 }
 
 }  // namespace glocal::submaps

@@ -254,7 +254,7 @@ TEST(RegistrationCost, AnalyticJacobiansMatchCentralDifferences) {
   for (const char* loss : {"none", "huber"}) {
     std::unique_ptr<ceres::LossFunction> point_loss;
     if (std::string(loss) == "huber") point_loss = std::make_unique<ceres::HuberLoss>(0.05);
-    const RegistrationCost cost(points, pair.reading.distances, 0.5, std::move(point_loss));
+    const RegistrationCost cost(points, pair.reading.distances, std::move(point_loss));
     for (int trial = 0; trial < 5; ++trial) {
       // Random poses near the truth: the points stay in the reading's truncation band.
       Parameters ref = pair.ref, read = pair.read;
@@ -276,8 +276,7 @@ TEST(RegistrationCost, ResidualIsTheReadingTsdfAtTheMappedPoint) {
   // Far outside the reading submap.
   points.push_back(
       {.p_ref = Eigen::Vector3d(500.0, 500.0, 500.0), .normal_ref = Eigen::Vector3d::UnitX()});
-  // Normal test off (cosine -1): every point in the observed TSDF corresponds.
-  const RegistrationCost cost(points, pair.reading.distances, -1.0, nullptr);
+  const RegistrationCost cost(points, pair.reading.distances, nullptr);
   const int n = static_cast<int>(points.size());
   const Parameters ref = {pair.ref[0] + 0.05, pair.ref[1] - 0.04, pair.ref[2], pair.ref[3] + 0.01};
   const Parameters& read = pair.read;
@@ -300,7 +299,10 @@ TEST(RegistrationCost, ResidualIsTheReadingTsdfAtTheMappedPoint) {
     EXPECT_NEAR(r[k], *d, 1e-6) << "point " << k;
   }
   EXPECT_GT(with_correspondence, n / 2);
-  EXPECT_EQ(cost.CountCorrespondences(ref.data(), read.data()), with_correspondence);
+  // Normal test off (cosine -1): every point in the observed TSDF corresponds.
+  EXPECT_EQ(
+      CorrespondingPoints(points, pair.reading.distances, -1.0, ref.data(), read.data()).size(),
+      static_cast<size_t>(with_correspondence));
   // No correspondence: zero residual, zero Jacobian.
   EXPECT_EQ(r[n - 1], 0.0);
   EXPECT_TRUE(j_ref.row(n - 1).isZero(0.0));
@@ -316,8 +318,8 @@ TEST(RegistrationCost, RobustResidualSquaresToTheLoss) {
   const std::vector<RegistrationPoint> points = pair.Points();
   const int n = static_cast<int>(points.size());
   const double scale = 0.05;
-  const RegistrationCost plain(points, pair.reading.distances, 0.5, nullptr);
-  const RegistrationCost robust(points, pair.reading.distances, 0.5,
+  const RegistrationCost plain(points, pair.reading.distances, nullptr);
+  const RegistrationCost robust(points, pair.reading.distances,
                                 std::make_unique<ceres::HuberLoss>(scale));
   // Offset the reference so that many points lie beyond the Huber scale.
   const Parameters ref = {pair.ref[0] + 0.2, pair.ref[1], pair.ref[2], pair.ref[3]};
@@ -342,13 +344,41 @@ TEST(RegistrationCost, NormalTestRejectsTheOtherSideOfASurface) {
   std::vector<RegistrationPoint> points = pair.Points();
   std::vector<RegistrationPoint> flipped = points;
   for (RegistrationPoint& p : flipped) p.normal_ref = -p.normal_ref;
-  const RegistrationCost cost(points, pair.reading.distances, 0.5, nullptr);
-  const RegistrationCost flipped_cost(flipped, pair.reading.distances, 0.5, nullptr);
-  const int32_t matched = cost.CountCorrespondences(pair.ref.data(), pair.read.data());
+  const size_t matched =
+      CorrespondingPoints(points, pair.reading.distances, 0.5, pair.ref.data(), pair.read.data())
+          .size();
   // At the true poses the surfaces agree, so nearly all points match with their own normals
   // and almost none with reversed ones.
-  EXPECT_GT(matched, static_cast<int32_t>(points.size()) * 8 / 10);
-  EXPECT_LT(flipped_cost.CountCorrespondences(pair.ref.data(), pair.read.data()), matched / 20);
+  EXPECT_GT(matched, points.size() * 8 / 10);
+  EXPECT_LT(
+      CorrespondingPoints(flipped, pair.reading.distances, 0.5, pair.ref.data(), pair.read.data())
+          .size(),
+      matched / 20);
+}
+
+// The correspondences are decided when the cost is built: during a solve a point keeps its
+// residual where the normal test would now reject it (a point that toggled made the cost jump).
+TEST(RegistrationCost, CorrespondencesAreFixedWhenTheCostIsBuilt) {
+  const Pair pair;
+  std::vector<RegistrationPoint> flipped = pair.Points();
+  for (RegistrationPoint& p : flipped) p.normal_ref = -p.normal_ref;
+  const RegistrationCost cost(flipped, pair.reading.distances, nullptr);
+  const int n = static_cast<int>(flipped.size());
+  Eigen::VectorXd r(n);
+  const double* parameters[2] = {pair.ref.data(), pair.read.data()};
+  ASSERT_TRUE(cost.Evaluate(parameters, r.data(), nullptr));
+  const Pose4Dof T_read_ref =
+      pair.reading.submap.T_O_M.Inverse() *
+      Pose4Dof(Eigen::Vector3d(pair.ref[0], pair.ref[1], pair.ref[2]), pair.ref[3]);
+  int with_distance = 0;
+  for (int k = 0; k < n; ++k) {
+    const std::optional<float> d = voxel::TsdfDistanceAt(
+        pair.reading.submap.tsdf, T_read_ref * flipped[k].p_ref, voxel::Interpolation::kTrilinear);
+    if (!d) continue;
+    ++with_distance;
+    EXPECT_NEAR(r[k], *d, 1e-6) << "point " << k;
+  }
+  EXPECT_GT(with_distance, n * 8 / 10);
 }
 
 TEST(SurfaceNormal, PointsOutOfTheSurface) {

@@ -87,7 +87,10 @@ struct PoseGraphSolverConfig {
   double max_time_s = 4.0;
   // Ceres evaluates residuals and Jacobians in parallel above 1; 1 keeps results bit for bit.
   int32_t num_threads = 1;
-  double function_tolerance = 1e-6;
+  // A solve ends when a step changes the cost by less than this fraction. Ceres' default, 1e-6,
+  // ran the maze bench's windowed solve 7 more iterations along flat directions (steps of a few
+  // cm that changed the cost by 4e-5 of it).
+  double function_tolerance = 1e-4;
   double parameter_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   std::string linear_solver = "sparse_normal_cholesky";  // sparse_normal_cholesky | sparse_schur

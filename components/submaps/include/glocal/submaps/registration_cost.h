@@ -95,8 +95,15 @@ struct RegistrationPoint {
 // normal test matters: a maze wall is thinner than the truncation band, so the surface seen
 // from one corridor lies inside the negative band behind the other corridor's surface. Without
 // the test those points pull every pair that sees the two sides of a wall by a wall's
-// thickness (measured on the maze flight: a 0.25 m rms bias of all poses). A point without a
-// correspondence has residual 0 and a zero Jacobian.
+// thickness (measured on the maze flight: a 0.25 m rms bias of all poses).
+//
+// The correspondences are decided once, at the poses the problem is built at
+// (CorrespondingPoints), not at every Evaluate: a point that gained or lost its correspondence
+// between two evaluations made the cost jump, and Ceres' trust region then rejected step after
+// step at the optimum (measured on the maze bench: 7 of 11 iterations rejected, shrinking the
+// radius until the parameter tolerance ended the solve). During a solve a point keeps its
+// residual TSDF_read(q) wherever the TSDF is interpolable; elsewhere (it left the observed
+// space) its residual is 0 with a zero Jacobian.
 //
 // Parameter blocks: the reference's pose, then the reading's. Points are fixed at construction,
 // so every Evaluate sees the same residual function (the original re-drew them per call).
@@ -108,22 +115,26 @@ class RegistrationCost final : public ceres::CostFunction {
  public:
   // `reading_tsdf` (the reading submap's TSDF distances, voxel::DistancesOf: a solve's cost is
   // the memory traffic of reading them) must outlive the cost; point_loss may be null (plain
-  // least squares).
+  // least squares). The points are those CorrespondingPoints kept.
   RegistrationCost(std::vector<RegistrationPoint> points, const voxel::DistanceLayer& reading_tsdf,
-                   double min_normal_cos, std::unique_ptr<ceres::LossFunction> point_loss);
+                   std::unique_ptr<ceres::LossFunction> point_loss);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
-  // Points with a correspondence at these poses ([x, y, z, yaw] each).
-  int32_t CountCorrespondences(const double* ref, const double* read) const;
   size_t num_points() const { return points_.size(); }
 
  private:
   std::vector<RegistrationPoint> points_;
   const voxel::DistanceLayer& reading_tsdf_;
-  double min_normal_cos_;
   std::unique_ptr<ceres::LossFunction> point_loss_;
 };
+
+// The points that have a correspondence in the reading's TSDF at these poses ([x, y, z, yaw] of
+// the reference, then of the reading), in their order.
+std::vector<RegistrationPoint> CorrespondingPoints(std::vector<RegistrationPoint> points,
+                                                   const voxel::DistanceLayer& reading_tsdf,
+                                                   double min_normal_cos, const double* ref,
+                                                   const double* read);
 
 }  // namespace glocal::submaps
