@@ -19,7 +19,10 @@ processes:
   - component: evaluation
 components:
   frontiers:
-    # The task box (the paper's ROI) in the odometry frame, which starts at the maze's centre.
-    tracker: {bounds_min_m: [-20.0, -20.0, -1.5], bounds_max_m: [20.0, 20.0, 1.5]}
+    # The task box (the paper's ROI) in the odometry frame, which starts at the maze's centre,
+    # without the voxel layers that straddle the floor (z = -1.5) and the ceiling (z = 1.5):
+    # unknown voxels there border no unexplored space (a corridor's opening spans its height),
+    # and clusters of them that grazing rays left ended runs as "no reachable frontier left".
+    tracker: {bounds_min_m: [-20.0, -20.0, -1.4], bounds_max_m: [20.0, 20.0, 1.4]}
   planning:
     planner: explore
