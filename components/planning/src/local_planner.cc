@@ -481,9 +481,14 @@ bool LocalPlanner::Sample(ViewpointGraph& graph, const MapQuery& map, const Gain
 
   std::vector<std::pair<double, ViewpointId>> candidates;
   for (ViewpointId v = 0; v < graph.size(); ++v) {
-    const double d = (graph.viewpoint(v).position_O - p).norm();
+    const Eigen::Vector3d to_v = graph.viewpoint(v).position_O - p;
+    const double d = to_v.norm();
     if (d < config_.min_viewpoint_distance_m) return false;
+    // Every edge climbs at most as steeply as a steering ray: viewpoints stacked by flat rays
+    // were otherwise linked by steep edges, flown up into a ceiling the lidar had not seen (4
+    // of 10 maze runs touched the floor or the ceiling so).
     if (d >= config_.min_edge_length_m && d <= config_.max_edge_length_m &&
+        std::abs(to_v.z()) <= max_climb * d + 1e-9 &&
         graph.neighbors(v).size() < static_cast<size_t>(config_.max_neighbors)) {
       candidates.emplace_back(d, v);
     }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "fake_map.h"
@@ -256,9 +257,15 @@ TEST(LocalPlannerTest, SampledGraphRespectsTheConfig) {
   EXPECT_EQ(planner.stats().samples_accepted, graph.size() - 1);
   ExpectSpanningTree(graph);
   ExpectEdgesTraversable(map, graph, config.robot_radius_m);
+  const double max_climb = std::sin(config.max_edge_elevation_deg * std::numbers::pi / 180.0);
   for (const GraphEdge& e : graph.Edges()) {
     EXPECT_GE(e.cost_m, config.min_edge_length_m);
     EXPECT_LE(e.cost_m, config.max_edge_length_m);
+    // Every edge, not only the steering rays: a steep link between stacked viewpoints flew the
+    // robot into an unseen ceiling.
+    EXPECT_LE(std::abs(graph.viewpoint(e.a).position_O.z() - graph.viewpoint(e.b).position_O.z()),
+              max_climb * e.cost_m + 1e-9)
+        << e.a << "-" << e.b;
     EXPECT_DOUBLE_EQ(e.cost_m,
                      (graph.viewpoint(e.a).position_O - graph.viewpoint(e.b).position_O).norm());
   }

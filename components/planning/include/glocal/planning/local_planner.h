@@ -162,10 +162,11 @@ struct LocalPlannerConfig {
   // 2.5 m corridors are closed.
   double robot_radius_m = 0.9;
   double path_cropping_m = 0.3;  // a blocked steering ray ends this far before where it stops
-  // Steering rays climb or descend at most this steeply: the lidar sees little above the
-  // horizon ahead, and collision checks do not count the unknown space inside a ball (MapQuery),
-  // so a steep climb would fly into a ceiling not seen yet. Samples drawn steeper are flattened
-  // to this elevation. 90: no limit.
+  // Steering rays and edges climb or descend at most this steeply: the lidar sees little above
+  // the horizon ahead, and collision checks do not count the unknown space inside a ball
+  // (MapQuery), so a steep climb would fly into a ceiling not seen yet. Samples drawn steeper
+  // are flattened to this elevation; steeper links to other viewpoints are not made. 90: no
+  // limit.
   double max_edge_elevation_deg = 15.0;
   int32_t max_rewiring_iterations = 100;
   // Local planning is exhausted when no viewpoint sees more unknown volume than this. 2.4 m^3 is
@@ -187,7 +188,7 @@ struct LocalPlannerConfig {
     v("max_neighbors", max_neighbors, "most edges per viewpoint");
     v("robot_radius_m", robot_radius_m, "radius every edge clears in the sliding window");
     v("max_edge_elevation_deg", max_edge_elevation_deg,
-      "steering rays climb or descend at most this steeply (90: no limit)");
+      "steering rays and edges climb or descend at most this steeply (90: no limit)");
     v("path_cropping_m", path_cropping_m,
       "a blocked steering ray ends this far before its last traversable point");
     v("max_rewiring_iterations", max_rewiring_iterations,
