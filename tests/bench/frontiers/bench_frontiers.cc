@@ -136,7 +136,8 @@ void BM_OursArrival(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     // Built as the service builds it, not copied: a copy's containers have no spare capacity,
-    // so its first new candidate would reallocate all of them (measured: 40 % of an arrival).
+    // so its first new candidate would reallocate all of them (measured at 100 submaps: an
+    // arrival took 4.69 ms on a copy, 4.05 ms on a built tracker).
     FrontierTracker tracker = TrackerWith(n - 1);
     SubmapFrontiers arrival = Flight().frontiers[n - 1];
     state.ResumeTiming();
