@@ -51,6 +51,8 @@ void PathSearchConfig::Validate(ConfigErrors& e) const {
   positive("start_max_distance_m", start_max_distance_m);
   positive("linking_max_distance_m", linking_max_distance_m);
   positive("goal_reach_distance_m", goal_reach_distance_m);
+  e.Check(std::isfinite(avoid_radius_m) && avoid_radius_m >= 0.0, "avoid_radius_m", avoid_radius_m,
+          "must be finite and >= 0");
   const auto at_least_one = [&e](std::string_view field, int32_t value) {
     e.Check(value >= 1, field, value, "must be >= 1");
   };
@@ -88,8 +90,13 @@ Result<std::vector<Eigen::Vector3d>> ToOdometry(const GlobalPath& path,
 // The state of one search: nodes are created as they are met.
 class PathSearch::Search {
  public:
-  Search(const PathSearch& owner, const Eigen::Vector3d& start_O, std::span<const GoalRegion> goals)
-      : owner_(owner), config_(owner.config_), start_O_(start_O), goals_(goals) {}
+  Search(const PathSearch& owner, const Eigen::Vector3d& start_O, std::span<const GoalRegion> goals,
+         std::span<const Eigen::Vector3d> avoid_O)
+      : owner_(owner), config_(owner.config_), start_O_(start_O), goals_(goals), avoid_O_(avoid_O) {
+    for (const Eigen::Vector3d& a : avoid_O_) {
+      if (!a.allFinite()) Die("PathSearch: a point to avoid is not finite");
+    }
+  }
 
   // Settles up to max_goals goals (at least 1), closest first.
   ClosestGoals Run(size_t max_goals) {
@@ -150,6 +157,7 @@ class PathSearch::Search {
     double h = 0.0;
     uint32_t parent = kNoRecord;
     bool closed = false;
+    bool avoided = false;  // kVertex: within avoid_radius_m of a point to avoid
   };
 
   struct Entry {
@@ -232,14 +240,22 @@ class PathSearch::Search {
       const Eigen::Vector3d p_O = submap.T_O_M * submap.graph->vertex(vertex).p_M;
       records_.push_back({Kind::kVertex, submap_id, vertex, p_O});
       records_.back().h = Heuristic(p_O);
+      records_.back().avoided = Avoided(p_O);
     }
     return it->second;
   }
 
-  // Replaces the node's cost only if the new one is smaller (the original kept the larger).
+  bool Avoided(const Eigen::Vector3d& p_O) const {
+    const double r2 = config_.avoid_radius_m * config_.avoid_radius_m;
+    return std::any_of(avoid_O_.begin(), avoid_O_.end(),
+                       [&](const Eigen::Vector3d& a) { return (a - p_O).squaredNorm() <= r2; });
+  }
+
+  // Replaces the node's cost only if the new one is smaller (the original kept the larger). A
+  // vertex to avoid never enters the open set.
   void Relax(uint32_t record, double g, uint32_t parent, const Eigen::Vector3d& goal_point_O) {
     Record& r = records_[record];
-    if (r.closed || !(g < r.g)) return;
+    if (r.closed || r.avoided || !(g < r.g)) return;
     r.g = g;
     r.parent = parent;
     if (r.kind == Kind::kGoal) r.p_O = goal_point_O;
@@ -271,7 +287,7 @@ class PathSearch::Search {
     for (const auto& [distance, id, v] : candidates) {
       if (stats_.start_vertices == static_cast<size_t>(config_.max_start_vertices)) break;
       const uint32_t record = VertexRecord(id, submaps_.at(id), v);
-      if (!Traversable(start_O_, records_[record].p_O)) continue;
+      if (records_[record].avoided || !Traversable(start_O_, records_[record].p_O)) continue;
       Relax(record, distance, kStartRecord);
       ++stats_.start_vertices;
     }
@@ -305,7 +321,7 @@ class PathSearch::Search {
       const size_t n = std::min(near.size(), static_cast<size_t>(config_.linking_num_nearest));
       for (size_t i = 0; i < n; ++i) {
         const uint32_t to = VertexRecord(id, *other, near[i]);
-        if (records_[to].closed) continue;
+        if (records_[to].closed || records_[to].avoided) continue;
         const Eigen::Vector3d q_O = records_[to].p_O;
         if (!Traversable(p_O, q_O)) continue;
         Relax(to, g + (q_O - p_O).norm(), from);
@@ -424,6 +440,7 @@ class PathSearch::Search {
   const PathSearchConfig& config_;
   const Eigen::Vector3d start_O_;
   const std::span<const GoalRegion> goals_;
+  const std::span<const Eigen::Vector3d> avoid_O_;
 
   // Record 0 is the start, records 1..goals the goal regions, then vertices as they are met.
   std::vector<Record> records_;
@@ -461,21 +478,22 @@ PathSearch::PathSearch(const PathSearchConfig& config, SkeletonLookup skeletons,
   if (!skeletons_) Die("PathSearch: no skeleton lookup");
 }
 
-PathSearchResult PathSearch::FindPath(const Eigen::Vector3d& start_O,
-                                      const GoalRegion& goal) const {
-  return Closest(Search(*this, start_O, std::span<const GoalRegion>(&goal, 1)).Run(1));
+PathSearchResult PathSearch::FindPath(const Eigen::Vector3d& start_O, const GoalRegion& goal,
+                                      std::span<const Eigen::Vector3d> avoid_O) const {
+  return Closest(Search(*this, start_O, std::span<const GoalRegion>(&goal, 1), avoid_O).Run(1));
 }
 
 PathSearchResult PathSearch::FindClosestGoal(const Eigen::Vector3d& start_O,
-                                             std::span<const GoalRegion> goals) const {
-  return Closest(Search(*this, start_O, goals).Run(1));
+                                             std::span<const GoalRegion> goals,
+                                             std::span<const Eigen::Vector3d> avoid_O) const {
+  return Closest(Search(*this, start_O, goals, avoid_O).Run(1));
 }
 
 ClosestGoals PathSearch::FindClosestGoals(const Eigen::Vector3d& start_O,
-                                          std::span<const GoalRegion> goals,
-                                          size_t max_goals) const {
+                                          std::span<const GoalRegion> goals, size_t max_goals,
+                                          std::span<const Eigen::Vector3d> avoid_O) const {
   if (max_goals == 0) Die("PathSearch::FindClosestGoals: max_goals must be >= 1");
-  return Search(*this, start_O, goals).Run(max_goals);
+  return Search(*this, start_O, goals, avoid_O).Run(max_goals);
 }
 
 }  // namespace glocal::frontiers

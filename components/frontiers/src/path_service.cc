@@ -211,10 +211,13 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
                              size_t submaps, const PathSearch& search,
                              const FrontierChoiceConfig& choice) {
   if (!request.start_O.allFinite()) return Rejected("the start is not finite");
+  for (const Eigen::Vector3d& a : request.avoid_O) {
+    if (!a.allFinite()) return Rejected("a point to avoid is not finite");
+  }
   if (!request.to_closest_frontier) {
     if (!request.goal_O.allFinite()) return Rejected("the goal is not finite");
     const GoalRegion goal{.id = 0, .points_O = std::span(&request.goal_O, 1)};
-    return FromSearch(search.FindPath(request.start_O, goal));
+    return FromSearch(search.FindPath(request.start_O, goal, request.avoid_O));
   }
   if (frontiers == nullptr || submaps == 0) {
     PathAnswer answer;
@@ -242,7 +245,7 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
   }
   // The closest frontier is a tour of one.
   const size_t stops = choice.ordering == "tour" ? static_cast<size_t>(choice.tour_clusters) : 1;
-  ClosestGoals reached = search.FindClosestGoals(request.start_O, goals, stops);
+  ClosestGoals reached = search.FindClosestGoals(request.start_O, goals, stops, request.avoid_O);
   if (reached.paths.empty()) {
     return NotFound(reached.failure, std::move(reached.reason), reached.stats);
   }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <numbers>
+#include <sstream>
 #include <utility>
 
 #include "glocal/common/result.h"
@@ -15,10 +17,9 @@ namespace {
 // The remembered trajectory is cut back to this many points (kilometres at the default spacing).
 constexpr size_t kMaxTrajectoryPoints = 20000;
 
-double HeadingTo(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double otherwise) {
-  const Eigen::Vector2d d = (to - from).head<2>();
-  return d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : otherwise;
-}
+// Path following turns on the spot to see the way only while its yaw is farther than this from
+// the one that sees it (where no yaw sees a steep line, the best one is as good as it gets).
+constexpr double kViewYawToleranceRad = 5.0 * kDegToRad;
 
 // The newest submap poses, or none.
 const std::map<uint32_t, Pose4Dof>& PosesOf(const ExplorerInput& input) {
@@ -61,7 +62,12 @@ void ExplorerConfig::Validate(ConfigErrors& e) const {
   non_negative("backtrack_distance_m", backtrack_distance_m);
   positive("trajectory_spacing_m", trajectory_spacing_m);
   e.Check(max_unreachable >= 1, "max_unreachable", max_unreachable, "must be >= 1");
+  e.Check(max_avoided >= 0, "max_avoided", max_avoided, "must be >= 0");
   non_negative("guard_radius_m", guard_radius_m);
+  e.Check(std::isfinite(view_margin_deg) && view_margin_deg >= 0.0 &&
+              view_margin_deg < lidar.vertical_fov_deg / 2.0,
+          "view_margin_deg", view_margin_deg, "must be in [0, lidar.vertical_fov_deg / 2)");
+  non_negative("view_lookahead_m", view_lookahead_m);
   e.Check(guard_radius_m <= follower.squeeze_radius_m, "guard_radius_m", guard_radius_m,
           "must be <= follower.squeeze_radius_m, or the guard stops every flight through a "
           "narrow place");
@@ -84,7 +90,10 @@ const char* ToString(ExplorerState state) {
 }
 
 Explorer::Explorer(const ExplorerConfig& config, uint64_t seed)
-    : config_(config), gain_(config.lidar, config.gain), local_(config.local, seed) {
+    : config_(config),
+      gain_(config.lidar, config.gain),
+      view_(config.lidar, config.view_margin_deg),
+      local_(config.local, seed) {
   const ConfigErrors errors = ValidateConfig(config_, "explorer");
   if (!errors.ok()) Die("invalid ExplorerConfig:\n" + errors.ToString());
 }
@@ -178,9 +187,23 @@ ExplorerOutput Explorer::FlyTo(const Pose4Dof& target, const SimTime& now, const
           .reason = std::move(reason)};
 }
 
-ExplorerOutput Explorer::FlyHeadingTo(const Eigen::Vector3d& target_O, const ExplorerInput& input,
-                                      std::string reason) {
-  const double yaw = HeadingTo(input.T_O_B.position(), target_O, input.T_O_B.yaw());
+std::optional<ExplorerOutput> Explorer::FlyPath(const Eigen::Vector3d& target_O,
+                                                const ExplorerInput& input, const MapQuery& map,
+                                                std::string reason) {
+  const Eigen::Vector3d p = input.T_O_B.position();
+  const Eigen::Vector3d d = target_O - p;
+  const double length = d.norm();
+  const double yaw_now = input.T_O_B.yaw();
+  if (length < 1e-6) return FlyTo(Pose4Dof(target_O, yaw_now), input.now, input.T_O_B, reason);
+  const double yaw = view_.YawFor(d, yaw_now);
+  const Eigen::Vector3d ahead = p + d * (std::min(config_.view_lookahead_m, length) / length);
+  if (!view_.Sees(yaw_now, d) && !map.SegmentTraversable(p, ahead, config_.guard_radius_m)) {
+    if (std::abs(WrapAngle(yaw - yaw_now)) > kViewYawToleranceRad) {
+      ++stats_.view_turns;
+      return FlyTo(Pose4Dof(p, yaw), input.now, input.T_O_B, reason + ", turning to see the way");
+    }
+    if (!view_.Sees(yaw, d)) return std::nullopt;
+  }
   return FlyTo(Pose4Dof(target_O, yaw), input.now, input.T_O_B, std::move(reason));
 }
 
@@ -201,6 +224,7 @@ ExplorerOutput Explorer::Request(const ExplorerInput& input, const std::string& 
   ++stats_.path_requests;
   ExplorerOutput out = Hold(input.T_O_B, "asking for the closest frontier: " + why);
   out.request_id = awaited_id_;
+  out.avoid_O = avoid_O_;
   return out;
 }
 
@@ -341,11 +365,21 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
     const FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
     Count(d);
     if (d.state == FollowState::kFlying) {
-      return FlyHeadingTo(d.target_O, input, "awaiting a path, backing along the trajectory");
+      if (std::optional<ExplorerOutput> out =
+              FlyPath(d.target_O, input, map, "awaiting a path, backing along the trajectory")) {
+        return *out;
+      }
     }
   }
   target_.reset();
   return Hold(input.T_O_B, "awaiting a path");
+}
+
+void Explorer::Avoid(const Eigen::Vector3d& p_O) {
+  if (config_.max_avoided == 0) return;
+  if (avoid_O_.size() == static_cast<size_t>(config_.max_avoided)) avoid_O_.erase(avoid_O_.begin());
+  avoid_O_.push_back(p_O);
+  ++stats_.avoided;
 }
 
 void Explorer::Count(const FollowDecision& d) {
@@ -354,18 +388,37 @@ void Explorer::Count(const FollowDecision& d) {
 }
 
 ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map) {
-  const FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
+  FollowDecision d = follower_->Update(input.T_O_B.position(), PosesOf(input), map);
   Count(d);
+  if (d.state == FollowState::kFlying) {
+    if (std::optional<ExplorerOutput> out =
+            FlyPath(d.target_O, input, map,
+                    state_ == ExplorerState::kGlobal ? "global: flying the path"
+                                                     : "backtracking along the trajectory")) {
+      return *out;
+    }
+    ++stats_.blind_paths;
+    const Eigen::Vector3d way = d.target_O - input.T_O_B.position();
+    d.state = FollowState::kBlocked;  // waypoint_O: the target's waypoint
+    std::ostringstream why;
+    why << std::fixed << std::setprecision(2) << "the way to (" << d.target_O.x() << ", "
+        << d.target_O.y() << ", " << d.target_O.z() << ") runs at " << std::setprecision(0)
+        << std::atan2(way.z(), way.head<2>().norm()) / kDegToRad
+        << " degrees, more steeply than the lidar sees, through space the window has not "
+           "observed";
+    d.reason = why.str();
+  }
   switch (d.state) {
     case FollowState::kFlying:
-      return FlyHeadingTo(d.target_O, input,
-                          state_ == ExplorerState::kGlobal ? "global: flying the path"
-                                                           : "backtracking along the trajectory");
+      break;
     case FollowState::kArrived:
       follower_.reset();
+      if (state_ == ExplorerState::kGlobal) avoid_O_.clear();
       ResetLocal(input.T_O_B);
       return Hold(input.T_O_B, "local: path flown");
     case FollowState::kBlocked:
+      if (state_ == ExplorerState::kGlobal) Avoid(d.waypoint_O);
+      [[fallthrough]];
     case FollowState::kLost:
       follower_.reset();
       if (state_ == ExplorerState::kGlobal && replans_ < config_.max_replans) {

@@ -60,10 +60,12 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
     if (pose == submap_poses.end()) {
       return {.state = FollowState::kLost,
               .target_O = robot_O,
+              .waypoint_O = robot_O,
               .reason = "waypoint submap " + std::to_string(*w.submap_id) + " has no pose"};
     }
     points_O.push_back(pose->second * w.p);
   }
+  const std::vector<Eigen::Vector3d> resolved_O = points_O;  // before any repair
   size_t repaired = 0;
   if (config_.repair_distance_m > 0.0) {
     // A voxel to spare: a segment's end balls are inflated by up to a quarter voxel.
@@ -82,8 +84,11 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
   }
   if (first == points_O.size()) {
     waypoints_.clear();
-    return {
-        .state = FollowState::kArrived, .target_O = robot_O, .reason = "", .repaired = repaired};
+    return {.state = FollowState::kArrived,
+            .target_O = robot_O,
+            .waypoint_O = robot_O,
+            .reason = "",
+            .repaired = repaired};
   }
   // Shortening: the farthest waypoint reachable through known free space.
   size_t target = first;
@@ -119,6 +124,7 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
           " left; the robot at " + Describe(robot_O, map) + ")";
       return {.state = FollowState::kBlocked,
               .target_O = points_O[first],
+              .waypoint_O = resolved_O[first],
               .reason = why,
               .repaired = repaired};
     }
@@ -127,6 +133,7 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
   waypoints_.erase(waypoints_.begin(), waypoints_.begin() + static_cast<std::ptrdiff_t>(target));
   return {.state = FollowState::kFlying,
           .target_O = points_O[target],
+          .waypoint_O = resolved_O[target],
           .reason = "",
           .repaired = repaired,
           .squeezed = squeezed};

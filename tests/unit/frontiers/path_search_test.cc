@@ -214,6 +214,43 @@ TEST(PathSearchTest, KeepsTheShorterOfTwoBranches) {
   EXPECT_NEAR(result.path->length_m, 0.2 + 2.0 * std::sqrt(4.09) + 4.0 + 2.0, 1e-9);
 }
 
+// The same two branches with Y avoided (a waypoint path execution found blocked): the search
+// takes the long branch; with both branches' middle vertices avoided no goal is reachable.
+TEST(PathSearchTest, AvoidedVerticesAreNotUsed) {
+  const std::vector<Vector3d> v = {
+      {0.0, 0.0, 1.0}, {0.05, 6.0, 1.0}, {-0.3, 2.0, 1.0}, {0.0, 4.0, 1.0}, {0.0, 8.0, 1.0}};
+  Submaps submaps;
+  submaps.Add(0, Pose4Dof(Vector3d(1, 2, 0), -0.5), v, {{0, 1}, {1, 3}, {0, 2}, {2, 3}, {3, 4}});
+  PathSearchConfig config;
+  config.start_max_distance_m = 0.5;
+  const WallsView view;
+  const PathSearch search(config, SkeletonsIn(submaps.skeletons), submaps.poses, submaps.index,
+                          view);
+  const std::vector<Vector3d> goal = {{0.0, 10.0, 1.0}};
+  // 0.4 m from Y, inside avoid_radius_m (0.5 m); 2 m and more from every other vertex.
+  const std::vector<Vector3d> avoid_y = {v[2] + Vector3d(0.0, 0.0, 0.4)};
+  const PathSearchResult around = search.FindPath({0.0, -0.2, 1.0}, {1, goal}, avoid_y);
+  ASSERT_TRUE(around.ok()) << around.reason;
+  const std::vector<Vector3d> polyline = PolylineO(*around.path, submaps.poses);
+  ASSERT_EQ(polyline.size(), 6u);  // start, S, P, T, U, goal point
+  EXPECT_NEAR((polyline[2] - v[1]).norm(), 0.0, 1e-9) << "the path does not go through P";
+  EXPECT_NEAR(around.path->length_m, 0.2 + std::sqrt(36.0025) + std::sqrt(4.0025) + 4.0 + 2.0,
+              1e-9);
+  // Just outside the radius, Y is used again.
+  const std::vector<Vector3d> beside_y = {v[2] + Vector3d(0.0, 0.0, 0.51)};
+  const PathSearchResult short_way = search.FindPath({0.0, -0.2, 1.0}, {1, goal}, beside_y);
+  ASSERT_TRUE(short_way.ok());
+  EXPECT_NEAR(short_way.path->length_m, 0.2 + 2.0 * std::sqrt(4.09) + 4.0 + 2.0, 1e-9);
+  const std::vector<Vector3d> both = {v[1], v[2]};
+  const PathSearchResult none = search.FindPath({0.0, -0.2, 1.0}, {1, goal}, both);
+  EXPECT_FALSE(none.ok());
+  EXPECT_EQ(none.failure, PathFailure::kNoPath);
+  // An avoided start vertex is not linked: the start has no other within reach.
+  const std::vector<Vector3d> start_vertex = {v[0]};
+  EXPECT_EQ(search.FindPath({0.0, -0.2, 1.0}, {1, goal}, start_vertex).failure,
+            PathFailure::kNoStartVertex);
+}
+
 // Three submaps along the x axis of O, each a chain of vertices 1 m apart covering a third of
 // the way, overlapping their neighbours; different yaws, so links are made between frames.
 Submaps ThreeChains() {

@@ -287,6 +287,10 @@ TEST(AnswerPathRequest, SaysWhyWhenThereIsNoPath) {
       1, line.search);
   EXPECT_EQ(a.status, PathStatus::kRejected);
   EXPECT_EQ(a.reason, "the goal is not finite");
+  a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}, .avoid_O = {{1.0, 1.5, 1.5}, {nan, 0.0, 0.0}}},
+                        &set, 1, line.search);
+  EXPECT_EQ(a.status, PathStatus::kRejected);
+  EXPECT_EQ(a.reason, "a point to avoid is not finite");
   // No set yet, or no submap: not known, not "explored".
   a = AnswerPathRequest({.start_O = {0.2, 1.5, 1.5}}, nullptr, 1, line.search);
   EXPECT_EQ(a.status, PathStatus::kUnreachable);

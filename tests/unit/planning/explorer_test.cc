@@ -187,6 +187,116 @@ TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
   EXPECT_LT(out.target_O.position().x(), 4.0 - 1.0);
 }
 
+// A waypoint the window sees inside a wall (a drifted submap's vertex) blocks the path; the
+// replan asks the path search to avoid it, and every request after does, until a path has been
+// flown to its end.
+TEST(Explorer, RequestsAvoidBlockedWaypointsUntilAPathIsFlown) {
+  test::FakeMap map = ObservedHall();
+  map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
+  Flight run;
+  const uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  const Vector3d in_wall(4.2, 0.0, 0.0);
+  run.Step(map, {Answer(id, PathAnswer::Status::kFound,
+                        {{std::nullopt, in_wall}, {std::nullopt, Vector3d(4.2, 1.0, 0.0)}})});
+  ASSERT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+  ExplorerOutput out = run.Step(map);
+  ASSERT_TRUE(out.request_id.has_value()) << out.reason;
+  ASSERT_EQ(out.avoid_O.size(), 1u);
+  EXPECT_EQ(out.avoid_O[0], in_wall);
+  EXPECT_EQ(run.explorer.stats().avoided, 1u);
+  // A path on this side of the wall, flown to its end: the list is cleared.
+  const Vector3d free_end = run.pose.position() + Vector3d(0.0, 1.0, 0.0);
+  run.Step(map, {Answer(*out.request_id, PathAnswer::Status::kFound,
+                        {{std::nullopt, free_end}, {std::nullopt, free_end}})});
+  for (int i = 0; i < 5 && run.explorer.state() == ExplorerState::kGlobal; ++i) run.Step(map);
+  ASSERT_EQ(run.explorer.state(), ExplorerState::kLocal);
+  ExplorerOutput later;
+  for (int i = 0; i < 100 && !later.request_id; ++i) later = run.Step(map);
+  ASSERT_TRUE(later.request_id.has_value());
+  EXPECT_TRUE(later.avoid_O.empty());
+}
+
+// Climbs from kClimbStart: the hall observed only up to 0.3 m above it, so the way up is unseen.
+const Vector3d kClimbStart(0.0, 0.0, -1.0);
+test::FakeMap ObservedBelowTheClimb() {
+  test::FakeMap low;
+  low.AddObserved({-40.0, -40.0, -20.0}, {40.0, 40.0, kClimbStart.z() + 0.3});
+  low.AddObstacle({-40.0, -40.0, -20.0}, {40.0, 40.0, -2.0});
+  return low;
+}
+
+// Explores the hall until it asks for a path, answers with one to `top` (and a frontier point
+// beyond it) and puts the robot at kClimbStart facing +x; true when the explorer flies it.
+bool StartClimb(Flight& run, const test::FakeMap& hall, const Vector3d& top) {
+  const uint64_t id = run.UntilRequest(hall);
+  if (id == 0) return false;
+  run.Step(hall, {Answer(id, PathAnswer::Status::kFound,
+                         {{std::nullopt, top}, {std::nullopt, top + Vector3d(1.0, 0.0, 0.0)}})});
+  run.pose = Pose4Dof(kClimbStart, 0.0);
+  return run.explorer.state() == ExplorerState::kGlobal;
+}
+
+// A path up a slope steeper than the lidar sees ahead (7.5 degrees): the robot turns on the spot
+// until the line of flight is in view, then flies it at that yaw; where the window has observed
+// the way, it turns while flying instead.
+TEST(Explorer, TurnsToSeeASteepClimbBeforeFlyingIt) {
+  const test::FakeMap hall = ObservedHall();
+  const test::FakeMap low = ObservedBelowTheClimb();
+  const Vector3d top(5.0, 0.0, 0.5);  // 16.7 degrees up along +x
+  const Vector3d way = top - kClimbStart;
+  const FlightView view(ExplorerConfig{}.lidar, ExplorerConfig{}.view_margin_deg);
+  Flight run;
+  ASSERT_TRUE(StartClimb(run, hall, top));
+  ExplorerOutput out = run.Step(low);
+  ASSERT_FALSE(out.hold);
+  EXPECT_EQ(out.target_O.position(), kClimbStart);
+  EXPECT_TRUE(view.Sees(out.target_O.yaw(), way));
+  EXPECT_GT(std::abs(out.target_O.yaw()), 60.0 * kDegToRad);
+  EXPECT_EQ(run.explorer.stats().view_turns, 1u);
+  // Turned (the test's vehicle turns at once): it flies the climb at that yaw.
+  out = run.Step(low);
+  EXPECT_EQ(out.target_O.position(), top);
+  EXPECT_TRUE(view.Sees(out.target_O.yaw(), way));
+  EXPECT_EQ(run.explorer.stats().view_turns, 1u);
+
+  // The same climb where the window has observed the way: no stop to turn.
+  Flight observed;
+  ASSERT_TRUE(StartClimb(observed, hall, top));
+  out = observed.Step(hall);
+  EXPECT_EQ(out.target_O.position(), top);
+  EXPECT_TRUE(view.Sees(out.target_O.yaw(), way));
+  EXPECT_EQ(observed.explorer.stats().view_turns, 0u);
+}
+
+// A path up a slope no yaw lets the lidar see (45 degrees; behind the body the band ends at
+// 37.5), through space the window has not observed: the robot turns as far as it helps, then
+// gives the path up and asks for another, as for a blocked one.
+TEST(Explorer, DoesNotFlyBlindUpAClimbTooSteepToSee) {
+  const test::FakeMap hall = ObservedHall();
+  const test::FakeMap low = ObservedBelowTheClimb();
+  const Vector3d top(1.5, 0.0, 0.5);
+  Flight run;
+  ASSERT_TRUE(StartClimb(run, hall, top));
+  ExplorerOutput out = run.Step(low);  // turns to face away from the climb
+  EXPECT_EQ(out.target_O.position(), kClimbStart);
+  EXPECT_NEAR(std::abs(out.target_O.yaw()), std::numbers::pi, 1e-9);
+  out = run.Step(low);
+  ASSERT_TRUE(out.request_id.has_value());
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kAwaitingPath);
+  EXPECT_EQ(run.explorer.stats().blind_paths, 1u);
+  EXPECT_EQ(run.explorer.stats().replans, 1u);
+  EXPECT_NE(out.reason.find("more steeply than the lidar sees"), std::string::npos) << out.reason;
+  // The replan avoids the waypoint it gave up.
+  ASSERT_EQ(out.avoid_O.size(), 1u);
+  EXPECT_EQ(out.avoid_O[0], top);
+  // Observed, the same climb is flown.
+  run.Step(hall, {Answer(*out.request_id, PathAnswer::Status::kFound,
+                         {{std::nullopt, top}, {std::nullopt, top + Vector3d(1.0, 0.0, 0.0)}})});
+  out = run.Step(hall);
+  EXPECT_EQ(out.target_O.position(), top);
+}
+
 // A 4 m wide, 3 m tall corridor along +x, and with `bend` one that turns left into +y at
 // x = 10, observed up to 3 m beyond the farthest x and y the robot reached (a crude sensor),
 // flown by a vehicle that moves at most 0.1 m per step and turns at once. Returns the explorer's

@@ -190,9 +190,11 @@ class FrontiersNode final : public transport::Node {
     const PathSearch search(config_.path, SkeletonsIn(skeletons_), poses, tracker_.spatial_index(),
                             view);
     for (const auto& r : requests) {
-      const PathRequest request{.start_O = FromWire(r->start_O()),
-                                .to_closest_frontier = r->to_closest_frontier(),
-                                .goal_O = FromWire(r->goal_O())};
+      PathRequest request{.start_O = FromWire(r->start_O()),
+                          .to_closest_frontier = r->to_closest_frontier(),
+                          .goal_O = FromWire(r->goal_O()),
+                          .avoid_O = {}};
+      for (const auto& a : r->avoid_O()) request.avoid_O.push_back(FromWire(a));
       const auto t0 = std::chrono::steady_clock::now();
       const PathAnswer answer = AnswerPathRequest(
           request, set_ ? &*set_ : nullptr, tracker_.submaps().size(), search, config_.choice);

@@ -176,6 +176,13 @@ class ExploreNode final : public transport::Node {
       r.start_O().y(T_O_B_->position().y());
       r.start_O().z(T_O_B_->position().z());
       r.to_closest_frontier(true);
+      for (const Eigen::Vector3d& a : out.avoid_O) {
+        glocal_msgs::common::Vector3 w;
+        w.x(a.x());
+        w.y(a.y());
+        w.z(a.z());
+        r.avoid_O().push_back(w);
+      }
       if (Status s = e_.requests->Write(r); !s.ok()) return s;
     }
     msg::Command command;
@@ -223,6 +230,9 @@ class ExploreNode final : public transport::Node {
             {"handovers", s.handovers},
             {"waypoint_repairs", s.waypoint_repairs},
             {"squeezed_steps", s.squeezed_steps},
+            {"view_turns", s.view_turns},
+            {"blind_paths", s.blind_paths},
+            {"avoided", s.avoided},
             {"gain_evaluations", s.gain_evaluations},
             {"samples_drawn", l.samples_drawn},
             {"samples_accepted", l.samples_accepted},

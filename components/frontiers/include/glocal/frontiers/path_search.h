@@ -148,6 +148,10 @@ struct PathSearchConfig {
   // query per edge). Off by default: the edge was checked at the robot radius in its submap's
   // own ESDF, which is locally consistent; path execution re-checks in the sliding window.
   bool verify_skeleton_edges = false;
+  // Vertices this close to a point the request asks to avoid are not used. A blocked waypoint
+  // is a vertex; its own submap's next vertices lie 1 m or more along the corridor, and another
+  // submap's copy of the corridor, aligned, about a corridor's half width away.
+  double avoid_radius_m = 0.5;
 
   template <class V>
   void VisitFields(V& v) {
@@ -168,6 +172,8 @@ struct PathSearchConfig {
     v("max_iterations", max_iterations, "expansions before the search gives up");
     v("verify_skeleton_edges", verify_skeleton_edges,
       "also check skeleton edges in the global map when they are used");
+    v("avoid_radius_m", avoid_radius_m,
+      "vertices this close to a point a request asks to avoid are not used");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -187,15 +193,22 @@ class PathSearch {
              const std::map<uint32_t, Pose4Dof>& poses, const voxel::SpatialIndex& index,
              const TraversabilityView& view);
 
+  // Every search skips the skeleton vertices within avoid_radius_m of a point of avoid_O (in O,
+  // finite; aborts otherwise): where path execution found a waypoint blocked in the sliding
+  // window (a vertex that a drifted submap put inside a wall), so the next answer goes around.
+
   // A shortest path from start_O to the goal region.
-  PathSearchResult FindPath(const Eigen::Vector3d& start_O, const GoalRegion& goal) const;
+  PathSearchResult FindPath(const Eigen::Vector3d& start_O, const GoalRegion& goal,
+                            std::span<const Eigen::Vector3d> avoid_O = {}) const;
   // A shortest path from start_O to the closest reachable of the goal regions, in one search.
   PathSearchResult FindClosestGoal(const Eigen::Vector3d& start_O,
-                                   std::span<const GoalRegion> goals) const;
+                                   std::span<const GoalRegion> goals,
+                                   std::span<const Eigen::Vector3d> avoid_O = {}) const;
   // The same search carried on until max_goals (>= 1) goals are settled or none is left: the
   // reachable goals closest first, each with its shortest path. Fails only if none is reached.
   ClosestGoals FindClosestGoals(const Eigen::Vector3d& start_O, std::span<const GoalRegion> goals,
-                                size_t max_goals) const;
+                                size_t max_goals,
+                                std::span<const Eigen::Vector3d> avoid_O = {}) const;
 
   const PathSearchConfig& config() const { return config_; }
 

@@ -105,6 +105,9 @@ struct PathRequest {
   Eigen::Vector3d start_O = Eigen::Vector3d::Zero();
   bool to_closest_frontier = true;
   Eigen::Vector3d goal_O = Eigen::Vector3d::Zero();  // when not to_closest_frontier
+  // Waypoints path execution found blocked: the search avoids the vertices near them
+  // (PathSearchConfig::avoid_radius_m).
+  std::vector<Eigen::Vector3d> avoid_O = {};
 };
 
 // kNoStart: no skeleton vertex near the start (nothing is known about the frontiers' reach).

@@ -37,6 +37,7 @@
 #include "glocal/common/config.h"
 #include "glocal/common/time.h"
 #include "glocal/common/transform.h"
+#include "glocal/planning/flight_view.h"
 #include "glocal/planning/lidar_gain.h"
 #include "glocal/planning/local_planner.h"
 #include "glocal/planning/map_query.h"
@@ -85,9 +86,25 @@ struct ExplorerConfig {
   double backtrack_distance_m = 5.0;  // maze 5, tunnels 25
   double trajectory_spacing_m = 0.5;
   int32_t max_unreachable = 5;
+  // A waypoint path following finds blocked (or too steep to fly blind) is sent with every
+  // later request for the path search to avoid, until a path is flown to its end; at most this
+  // many, the oldest dropped first. Without them a vertex that a drifted submap put inside a wall
+  // drew the same blocked path again and again (maze, seed 1, moderate drift: 12 minutes of
+  // replans at 99.3 % coverage).
+  int32_t max_avoided = 64;
   // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
   // 0.8 m): at most the follower's squeeze radius, the smallest any flight is planned with.
   double guard_radius_m = 0.6;
+  // Path following faces the way so that the lidar sees the line of flight at least this far
+  // inside its vertical band (FlightView: climbing steeper than 7.5 degrees facing forward flies
+  // blind), and turns on the spot first when it faces elsewhere and the window has not yet
+  // observed the next view_lookahead_m of the line free at the guard radius. A surface h above
+  // the line is seen from h / tan(margin) away: 0.8 m (the tunnels' guard radius) from 9.1 m at
+  // 5 degrees, inside the 10.5 m range. Level flight faces the way (7.5 degrees inside the band)
+  // at margins below 7.5. The lookahead covers the clearing sphere plus the stopping distance
+  // (0.5 m at 1 m/s and 1 m/s^2).
+  double view_margin_deg = 5.0;
+  double view_lookahead_m = 2.0;
 
   template <class V>
   void VisitFields(V& v) {
@@ -121,7 +138,13 @@ struct ExplorerConfig {
     v("trajectory_spacing_m", trajectory_spacing_m, "spacing of the remembered trajectory");
     v("max_unreachable", max_unreachable,
       "path answers in a row without a reachable frontier before exploration ends");
+    v("max_avoided", max_avoided,
+      "blocked waypoints requests ask the path search to avoid (the newest kept)");
     v("guard_radius_m", guard_radius_m, "radius of the collision guard's line check");
+    v("view_margin_deg", view_margin_deg,
+      "path following keeps the line of flight this far inside the lidar's vertical band");
+    v("view_lookahead_m", view_lookahead_m,
+      "... and turns on the spot first while this much of the line ahead is not observed free");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -151,8 +174,10 @@ struct ExplorerOutput {
   Pose4Dof target_O;
   double max_speed_mps = 0.0;
   bool hold = false;
-  // Ask the frontier service for the closest reachable frontier from the robot, with this id.
+  // Ask the frontier service for the closest reachable frontier from the robot, with this id,
+  // avoiding the skeleton vertices near these points (waypoints found blocked, in O).
   std::optional<uint64_t> request_id;
+  std::vector<Eigen::Vector3d> avoid_O = {};
   ExplorerState state = ExplorerState::kLocal;
   std::string reason;  // what it is doing, for the status message and the log
 };
@@ -168,6 +193,9 @@ struct ExplorerStats {
   uint64_t handovers = 0;         // local targets taken before the previous one was reached
   uint64_t waypoint_repairs = 0;  // path waypoints moved away from an obstacle (per update)
   uint64_t squeezed_steps = 0;    // path steps flown at the follower's squeeze radius
+  uint64_t view_turns = 0;        // path steps spent turning on the spot to see the way
+  uint64_t blind_paths = 0;       // paths given up: steeper than the lidar sees, not observed
+  uint64_t avoided = 0;           // blocked waypoints added to the requests' avoid list
   uint64_t gain_evaluations = 0;
 };
 
@@ -197,13 +225,18 @@ class Explorer {
   ExplorerOutput Await(const ExplorerInput& input, const MapQuery& map);
   ExplorerOutput Follow(const ExplorerInput& input, const MapQuery& map);
   void Count(const FollowDecision& d);
+  // Adds a blocked waypoint to the points requests ask to avoid.
+  void Avoid(const Eigen::Vector3d& p_O);
   void ResetLocal(const Pose4Dof& T_O_B);
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
   ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
                        std::string reason);
-  // FlyTo facing the way from the robot to the target (path following).
-  ExplorerOutput FlyHeadingTo(const Eigen::Vector3d& target_O, const ExplorerInput& input,
-                              std::string reason);
+  // FlyTo for path following, at the yaw that lets the lidar see the line to the target
+  // (FlightView). Where the window has not observed the next view_lookahead_m of the line, it
+  // turns on the spot to that yaw first, and where no yaw sees the line (too steep) it does not
+  // fly: nullopt.
+  std::optional<ExplorerOutput> FlyPath(const Eigen::Vector3d& target_O, const ExplorerInput& input,
+                                        const MapQuery& map, std::string reason);
   ExplorerOutput Hold(const Pose4Dof& T_O_B, std::string reason) const;
   bool Reached(const Pose4Dof& T_O_B, const SimTime& now) const;
   bool NearlyReached(const Pose4Dof& T_O_B) const;
@@ -214,6 +247,7 @@ class Explorer {
 
   ExplorerConfig config_;
   LidarGain gain_;
+  FlightView view_;
   LocalPlanner local_;
   ExplorerState state_ = ExplorerState::kLocal;
   std::optional<Target> target_;
@@ -232,6 +266,7 @@ class Explorer {
   int32_t no_start_in_a_row_ = 0;
   bool complete_ = false;
   std::vector<Eigen::Vector3d> trajectory_O_;
+  std::vector<Eigen::Vector3d> avoid_O_;  // blocked waypoints, oldest first
   ExplorerStats stats_;
 };
 

@@ -73,6 +73,9 @@ enum class FollowState {
 struct FollowDecision {
   FollowState state = FollowState::kFlying;
   Eigen::Vector3d target_O = Eigen::Vector3d::Zero();
+  // Flying: the target's waypoint, blocked: the first blocked one, where its submap puts it
+  // (target_O may have been repaired away from it); else the robot.
+  Eigen::Vector3d waypoint_O = Eigen::Vector3d::Zero();
   std::string reason;     // why, when blocked or lost
   size_t repaired = 0;    // waypoints moved away from an obstacle in this update
   bool squeezed = false;  // the target is in reach only at the squeeze radius
