@@ -79,8 +79,9 @@ struct ExplorerConfig {
   // Before reversing along the edge it came by, the local planner expands this long more.
   double reconsideration_s = 2.0;
   double path_response_timeout_s = 2.0;
-  // A search that takes longer than this (real time: the service's step is busy) is waited for
-  // on the move, back along the own trajectory as when backtracking, not hovering.
+  // A search that takes longer than this in mission time (in real-time mode a busy service's
+  // step; under the lockstep clock the answer comes a step or two after the request) is waited
+  // for on the move, back along the own trajectory as when backtracking, not hovering.
   double await_budget_s = 1.0;
   int32_t max_replans = 3;
   double backtrack_distance_m = 5.0;  // maze 5, tunnels 25
