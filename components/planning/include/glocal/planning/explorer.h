@@ -90,8 +90,8 @@ struct ExplorerConfig {
   // A waypoint path following finds blocked (or too steep to fly blind) is sent with every
   // later request for the path search to avoid, until a path is flown to its end; at most this
   // many, the oldest dropped first. Without them a vertex that a drifted submap put inside a wall
-  // drew the same blocked path again and again (maze, seed 1, moderate drift: 12 minutes of
-  // replans at 99.3 % coverage).
+  // drew the same blocked path again and again (tunnels, seed 2, moderate drift: 474 replans
+  // between 1000 s and 1860 s at 92.2 % coverage).
   int32_t max_avoided = 64;
   // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
   // 0.8 m): at most the follower's squeeze radius, the smallest any flight is planned with.
