@@ -344,38 +344,60 @@ inline std::set<unsigned long> LockedInodes() {
   return inodes;
 }
 
-// What the given processes left in /dev/shm: their data-sharing pools (pid bits in the GUID),
-// and Fast DDS transport segments/ports that appeared since `before` and that no live process
-// maps or locks. Files that existed before the test never count: they are someone else's.
-inline std::vector<std::string> ShmLeftovers(const std::set<std::string>& before,
+// One look at /dev/shm: the given processes' data-sharing pools (pid bits in the GUID), and
+// Fast DDS transport segments/ports that appeared since `before` and that no live process
+// maps or locks. A segment counts as held while its "_el" lock file is locked: its owner
+// creates and locks that file before it creates and maps the segment (the lock file's inode
+// is the older one), so a concurrent test's process caught between those steps is not
+// counted.
+inline std::set<std::string> ShmUnownedSince(const std::set<std::string>& before,
                                              const std::vector<pid_t>& pids) {
-  std::vector<std::string> left;
+  std::set<std::string> left;
+  const std::set<std::string> names = ShmNames();
   const std::set<std::string> mapped = MappedShmNames();
   const std::set<unsigned long> locked = LockedInodes();
-  for (const auto& name : ShmNames()) {
+  const auto is_locked = [&](const std::string& name) {
+    struct stat st {};
+    return stat((kShm / name).c_str(), &st) == 0 &&
+           locked.contains(static_cast<unsigned long>(st.st_ino));
+  };
+  for (const auto& name : names) {
     if (before.contains(name)) continue;
     if (const auto bits = DataSharingPidBits(name)) {
       for (pid_t pid : pids) {
         if ((pid & 0xffff) == *bits) {
-          left.push_back(name);
+          left.insert(name);
           break;
         }
       }
       continue;
     }
     if (name.rfind("fastrtps_", 0) != 0) continue;
-    if (mapped.contains(name)) continue;
-    struct stat st {};
-    if (stat((kShm / name).c_str(), &st) == 0 &&
-        locked.contains(static_cast<unsigned long>(st.st_ino)))
-      continue;
+    if (mapped.contains(name) || is_locked(name)) continue;
+    if (names.contains(name + "_el") && is_locked(name + "_el")) continue;
     // A lock file whose segment is still mapped belongs to a live process.
     if (name.size() > 3 && name.ends_with("_el") &&
         mapped.contains(name.substr(0, name.size() - 3)))
       continue;
-    left.push_back(name);
+    left.insert(name);
   }
   return left;
+}
+
+// What the given processes left in /dev/shm. Files that existed before the test never count:
+// they are someone else's. Tests run in parallel, so a file another test's process is
+// creating or removing can look unowned for an instant (and `fastdds shm clean`, run by a
+// launcher after a crash, may delete a starting process's lock file before it takes the
+// lock). A leftover stays: only what looks unowned in every look over two seconds counts.
+inline std::vector<std::string> ShmLeftovers(const std::set<std::string>& before,
+                                             const std::vector<pid_t>& pids) {
+  std::set<std::string> left = ShmUnownedSince(before, pids);
+  for (int look = 0; look < 10 && !left.empty(); ++look) {
+    std::this_thread::sleep_for(200ms);
+    const std::set<std::string> again = ShmUnownedSince(before, pids);
+    std::erase_if(left, [&](const std::string& name) { return !again.contains(name); });
+  }
+  return {left.begin(), left.end()};
 }
 
 // Expects every needle in text (error messages name what was wrong).
