@@ -77,7 +77,8 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
   transport::NodeContext context{.component = component,
                                  .participant = **participant,
                                  .run_dir = options.run_dir,
-                                 .seed = mission.config.seed};
+                                 .seed = mission.config.seed,
+                                 .lockstep = mission.config.clock.mode == "lockstep"};
   auto node = spec->make(mission.Section(component), context);
   if (!node.ok()) {
     participant->reset();

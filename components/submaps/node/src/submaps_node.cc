@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <optional>
 
 #include <spdlog/spdlog.h>
@@ -289,8 +290,14 @@ class SubmapsNode final : public transport::Node {
 
 }  // namespace
 
-Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& config,
+Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& given,
                                                          transport::NodeContext& context) {
+  // A lockstep clock waits for the solve, so it ends on iterations and tolerances alone: a
+  // wall-time cap would make the map, and the whole run after it, depend on the machine's load.
+  SubmapsConfig config = given;
+  if (context.lockstep) {
+    config.map.pose_graph.solver.max_time_s = std::numeric_limits<double>::infinity();
+  }
   if (config.map.layer.voxels_per_side != static_cast<int32_t>(mapping::kVoxelsPerSide)) {
     return Error{"map.layer.voxels_per_side " + std::to_string(config.map.layer.voxels_per_side) +
                  ": the block batches on the wire hold blocks of " +

@@ -82,8 +82,9 @@ struct PoseGraphRegistrationConfig {
 struct PoseGraphSolverConfig {
   // The deterministic limit; a solve that reaches it is reported as kMaxIterations.
   int32_t max_iterations = 50;
-  // Safety cap on one solve's wall time; reaching it is reported (kTimeCap): the result then
-  // depends on the machine's speed.
+  // Safety cap on one solve's wall time in realtime runs; reaching it is reported (kTimeCap):
+  // the result then depends on the machine's speed. The submaps node lifts it in lockstep runs,
+  // where the clock waits for the solve.
   double max_time_s = 4.0;
   // Ceres evaluates residuals and Jacobians in parallel above 1; 1 keeps results bit for bit.
   int32_t num_threads = 1;
@@ -98,7 +99,8 @@ struct PoseGraphSolverConfig {
   template <class V>
   void VisitFields(V& v) {
     v("max_iterations", max_iterations, "Levenberg-Marquardt iterations per solve");
-    v("max_time_s", max_time_s, "safety cap on the wall time of one solve (breaks determinism)");
+    v("max_time_s", max_time_s,
+      "safety cap on the wall time of one solve in realtime runs (none in lockstep runs)");
     v("num_threads", num_threads, "Ceres threads (1: deterministic)");
     v("function_tolerance", function_tolerance, "relative cost change that ends a solve");
     v("parameter_tolerance", parameter_tolerance, "relative step size that ends a solve");

@@ -18,6 +18,9 @@ struct NodeContext {
   Participant& participant;       // create the node's endpoints on it
   std::filesystem::path run_dir;  // empty: the node writes no files
   uint64_t seed = 1;              // the run's seed; derive per-component streams from it
+  // The clock waits for every member's step: work may take what wall time it needs, and
+  // nothing may depend on it (the same seed gives the same run).
+  bool lockstep = true;
 };
 
 // A component's DDS adapter: it creates its endpoints when built, then is driven tick by tick
