@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <optional>
 
 #include <spdlog/spdlog.h>
@@ -296,7 +295,7 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& gi
   // wall-time cap would make the map, and the whole run after it, depend on the machine's load.
   SubmapsConfig config = given;
   if (context.lockstep) {
-    config.map.pose_graph.solver.max_time_s = std::numeric_limits<double>::infinity();
+    config.map.pose_graph.solver.max_time_s = 1e9;  // Ceres' own default: no cap
   }
   if (config.map.layer.voxels_per_side != static_cast<int32_t>(mapping::kVoxelsPerSide)) {
     return Error{"map.layer.voxels_per_side " + std::to_string(config.map.layer.voxels_per_side) +
