@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "glocal/planning/layer_map_query.h"
@@ -110,12 +114,14 @@ struct Endpoints {
 
 class ExploreNode final : public transport::Node {
  public:
-  ExploreNode(const PlanningConfig& config, uint64_t seed, Endpoints e)
+  ExploreNode(const PlanningConfig& config, uint64_t seed, Endpoints e,
+              std::unique_ptr<std::ofstream> trace)
       : config_(config),
         e_(std::move(e)),
         explorer_(config.explore, seed),
         window_(layer_, kWindowMapId),
-        local_area_(layer_, kLocalAreaMapId) {}
+        local_area_(layer_, kLocalAreaMapId),
+        trace_(std::move(trace)) {}
 
   Status Step(const transport::Tick& tick) override {
     for (auto& o : e_.odometry->TakeBefore(tick.time)) {
@@ -160,6 +166,7 @@ class ExploreNode final : public transport::Node {
     const double ms = Ms(std::chrono::steady_clock::now() - t0);
     step_ms_ += ms;
     max_step_ms_ = std::max(max_step_ms_, ms);
+    if (trace_) Trace(tick.time, map, out);
     if (out.state != before || out.reason != last_reason_) {
       spdlog::info("explore t = {:.1f} s: {} ({})", tick.time.seconds(), ToString(out.state),
                    out.reason);
@@ -205,6 +212,11 @@ class ExploreNode final : public transport::Node {
     return Status::Ok();
   }
 
+  Status Finish() override {
+    if (trace_ && !trace_->flush()) return Error{"planning: cannot write planning_trace.csv"};
+    return Status::Ok();
+  }
+
   std::string EndRunRequest() const override {
     if (!config_.end_run_when_done) return "";
     if (explorer_.state() != ExplorerState::kFinished) return "";
@@ -246,6 +258,37 @@ class ExploreNode final : public transport::Node {
   // default threshold, so both maps classify alike).
   static constexpr float kOccupiedDistance = 0.1f;
 
+  // One row of planning_trace.csv: what the window knew of the robot's place and of the line
+  // to its target (sampled every half voxel) when the planner decided.
+  void Trace(SimTime now, const LayerMapQuery& map, const ExplorerOutput& out) {
+    const auto distance = [](std::optional<double> d) {
+      return d ? fmt::format("{:.3f}", *d) : std::string();
+    };
+    const Eigen::Vector3d a = T_O_B_->position();
+    const Eigen::Vector3d b = out.target_O.position();
+    const double step = 0.5 * map.grid().voxel_size();
+    const int samples = 1 + static_cast<int>(std::ceil((b - a).norm() / step));
+    std::optional<double> line_min;
+    int unobserved = 0;
+    for (int i = 0; i <= samples; ++i) {
+      const std::optional<double> d = map.WindowDistance(a + (b - a) * (double(i) / samples));
+      if (!d) {
+        ++unobserved;
+      } else if (!line_min || *d < *line_min) {
+        line_min = d;
+      }
+    }
+    std::string reason = out.reason;
+    std::replace(reason.begin(), reason.end(), '"', '\'');
+    *trace_ << fmt::format(
+        "{:.1f},{},{:.3f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f},{:.4f},{:d},{},{},{},{:.3f},"
+        "\"{}\"\n",
+        now.seconds(), ToString(out.state), a.x(), a.y(), a.z(), T_O_B_->yaw(), b.x(), b.y(), b.z(),
+        out.target_O.yaw(), out.hold ? 1 : 0, distance(map.WindowDistance(a)),
+        distance(map.WindowDistance(b)), distance(line_min),
+        double(unobserved) / double(samples + 1), reason);
+  }
+
   PlanningConfig config_;
   Endpoints e_;
   Explorer explorer_;
@@ -257,6 +300,7 @@ class ExploreNode final : public transport::Node {
   std::string last_reason_;
   uint64_t seq_ = 0, overwritten_ = 0;
   double step_ms_ = 0.0, max_step_ms_ = 0.0;
+  std::unique_ptr<std::ofstream> trace_;  // planning_trace.csv, when config.trace
 };
 
 }  // namespace
@@ -303,8 +347,17 @@ Result<std::unique_ptr<transport::Node>> MakeExploreNode(const PlanningConfig& c
       context.participant, topics::kPlannerStatus, transport::EndpointOptions{});
   if (!status.ok()) return Error{status.reason()};
   e.status = std::move(status).value();
+  std::unique_ptr<std::ofstream> trace;
+  if (config.trace && !context.run_dir.empty()) {
+    const std::filesystem::path file = context.run_dir / "planning_trace.csv";
+    trace = std::make_unique<std::ofstream>(file);
+    if (!*trace) return Error{"planning: cannot create " + file.string()};
+    *trace << "t_s,state,x_O,y_O,z_O,yaw,target_x_O,target_y_O,target_z_O,target_yaw,hold,"
+              "window_distance_m,target_window_distance_m,line_min_window_distance_m,"
+              "line_unobserved_fraction,reason\n";
+  }
   return std::unique_ptr<transport::Node>(
-      std::make_unique<ExploreNode>(config, context.seed, std::move(e)));
+      std::make_unique<ExploreNode>(config, context.seed, std::move(e), std::move(trace)));
 }
 
 }  // namespace glocal::planning

@@ -15,6 +15,9 @@ namespace glocal::planning {
 struct PlanningConfig {
   std::string planner = "route";
   bool end_run_when_done = true;  // route flown (or exploration finished): end the run
+  // Explore: every step's pose, target, window distances and decision to planning_trace.csv
+  // in the run folder (about 150 bytes a step), for replaying what the planner knew.
+  bool trace = false;
   RouteConfig route;
   ExplorerConfig explore;
 
@@ -23,6 +26,9 @@ struct PlanningConfig {
     v("planner", planner, "explore (the exploration planner) or route (fly a fixed route)");
     v("end_run_when_done", end_run_when_done,
       "end the run when the planner is done (route flown, or exploration finished)");
+    v("trace", trace,
+      "planner: explore; write each step's pose, target, window distances and decision to "
+      "planning_trace.csv in the run folder");
     v("route", route, "planner: route");
     v("explore", explore, "planner: explore");
   }
