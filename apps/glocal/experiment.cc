@@ -43,6 +43,7 @@ struct Job {
   pid_t pid = -1;
   int domain = 0;
   std::optional<ExitStatus> exit;
+  YAML::Node effective;  // the run's effective config, as `glocal run` writes it
 };
 
 struct MeanStd {
@@ -177,6 +178,47 @@ std::string CsvField(const std::string& s) {
 
 }  // namespace
 
+// The same document, whatever the style it was written in (block or flow, quoted or not).
+bool SameYaml(const YAML::Node& a, const YAML::Node& b) {
+  if (a.Type() != b.Type()) return false;
+  switch (a.Type()) {
+    case YAML::NodeType::Scalar:
+      return a.Scalar() == b.Scalar();
+    case YAML::NodeType::Sequence:
+      if (a.size() != b.size()) return false;
+      for (size_t i = 0; i < a.size(); ++i) {
+        if (!SameYaml(a[i], b[i])) return false;
+      }
+      return true;
+    case YAML::NodeType::Map:
+      if (a.size() != b.size()) return false;
+      for (const auto& entry : a) {
+        const YAML::Node other = b[entry.first.Scalar()];
+        if (!other.IsDefined() || !SameYaml(entry.second, other)) return false;
+      }
+      return true;
+    default:
+      return true;  // both null or undefined
+  }
+}
+
+// Why the job's folder already holds its finished run (empty: it does not): a summary.json
+// with result ok, written by a run of the same effective config.
+std::string Finished(const Job& job) {
+  std::ifstream in(job.run_dir / "summary.json");
+  if (!in) return "";
+  nlohmann::json summary;
+  try {
+    summary = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return "";
+  }
+  if (!summary.is_object() || summary.value("result", "") != "ok") return "";
+  Result<YAML::Node> config = LoadYamlFile(job.run_dir / "config.yaml");
+  if (!config.ok() || !SameYaml(*config, job.effective)) return "";
+  return "finished earlier with the same config: " + summary.value("end_reason", "");
+}
+
 int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
   Result<YAML::Node> root = LoadYamlFile(request.file);
   if (!root.ok()) {
@@ -228,6 +270,16 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
         if (!drift.empty()) job.argv.insert(job.argv.end(), {"--drift", drift});
         for (const auto& s : config->set) job.argv.insert(job.argv.end(), {"--set", s});
         if (config->single_process) job.argv.push_back("--single-process");
+        if (request.resume) {
+          app::MissionOverrides overrides = check;
+          overrides.seed = seed;
+          Result<app::Mission> effective = app::LoadMission(mission, overrides);
+          if (!effective.ok()) {
+            app::PrintError(effective.reason());
+            return app::kExitBadConfig;
+          }
+          job.effective = effective->Effective();
+        }
         jobs.push_back(std::move(job));
       }
     }
@@ -253,6 +305,14 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
     }
     while (!interrupted && next < jobs.size() && !free_domains.empty()) {
       Job& job = jobs[next++];
+      if (request.resume) {
+        if (const std::string why = Finished(job); !why.empty()) {
+          spdlog::info("[{}/{}] {}: kept ({})", next, jobs.size(), job.id, why);
+          job.exit = ExitStatus{.signaled = false, .code = app::kExitOk, .signal = 0};
+          ++done;
+          continue;
+        }
+      }
       job.domain = free_domains.back();
       free_domains.pop_back();
       std::filesystem::create_directories(job.run_dir);

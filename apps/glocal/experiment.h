@@ -77,6 +77,9 @@ struct ExperimentRequest {
   std::filesystem::path file;
   std::filesystem::path out;
   int jobs = 1;
+  // Keep the runs an earlier call already finished into `out` (summary.json with result ok
+  // and the same effective config); run the rest afresh.
+  bool resume = false;
 };
 
 // Runs every (mission, drift, seed) — sequentially, or `jobs` at a time, each job on its own

@@ -3,8 +3,8 @@
 
 #include <iostream>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "compose.h"
 #include "experiment.h"
@@ -26,8 +26,8 @@ int Compose(const std::filesystem::path& mission_file) {
   const auto file = std::filesystem::weakly_canonical(mission_file);
   const auto relative = file.lexically_relative(config_dir);
   if (relative.empty() || relative.begin()->string() == "..") {
-    std::cerr << "compose: mission " << mission_file.string() << " is not under " << config_dir.string()
-              << " (only config/ is installed into the image)\n";
+    std::cerr << "compose: mission " << mission_file.string() << " is not under "
+              << config_dir.string() << " (only config/ is installed into the image)\n";
     return glocal::app::kExitBadConfig;
   }
   std::cout << glocal::launcher::ComposeFile(*mission, relative.string());
@@ -50,29 +50,44 @@ int main(int argc, char** argv) {
   std::string drift;
   std::vector<std::string> realtime;
   bool no_progress = false;
-  auto* run_cmd = cli.add_subcommand("run", "run a mission: one process per component (default) or one process");
-  run_cmd->add_option("mission", mission_file, "mission YAML")->required()->check(CLI::ExistingFile);
+  auto* run_cmd = cli.add_subcommand(
+      "run", "run a mission: one process per component (default) or one process");
+  run_cmd->add_option("mission", mission_file, "mission YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
   auto* seed_opt = run_cmd->add_option("--seed", seed, "seed of the run (overrides the mission's)");
-  auto* drift_opt = run_cmd->add_option("--drift", drift, "drift level: none or config/drift/<LEVEL>.yaml");
+  auto* drift_opt =
+      run_cmd->add_option("--drift", drift, "drift level: none or config/drift/<LEVEL>.yaml");
   run_cmd->add_option("--out", out, "run folder (default runs/<mission>-<time>-seed<N>)");
-  run_cmd->add_flag("--single-process", run.single_process, "run every component as a thread of this process");
-  auto* realtime_opt = run_cmd->add_option("--realtime", realtime,
-                                           "wall-clock paced clock, FACTOR times real time (default 1)")
-                           ->expected(0, 1);
-  run_cmd->add_option("--set", run.overrides.set, "override a config key: key.path=value")->take_all();
+  run_cmd->add_flag("--single-process", run.single_process,
+                    "run every component as a thread of this process");
+  auto* realtime_opt =
+      run_cmd
+          ->add_option("--realtime", realtime,
+                       "wall-clock paced clock, FACTOR times real time (default 1)")
+          ->expected(0, 1);
+  run_cmd->add_option("--set", run.overrides.set, "override a config key: key.path=value")
+      ->take_all();
   run_cmd->add_flag("--dry-run", run.dry_run, "print the commands that would start, start nothing");
   run_cmd->add_flag("--no-progress", no_progress, "no progress line");
 
   glocal::launcher::ExperimentRequest experiment;
   std::string experiment_file;
-  auto* exp_cmd = cli.add_subcommand("experiment", "run missions x drift levels x seeds and aggregate");
-  exp_cmd->add_option("experiment", experiment_file, "experiment YAML")->required()->check(CLI::ExistingFile);
+  auto* exp_cmd =
+      cli.add_subcommand("experiment", "run missions x drift levels x seeds and aggregate");
+  exp_cmd->add_option("experiment", experiment_file, "experiment YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
   exp_cmd->add_option("--out", out, "experiment folder")->required();
   exp_cmd->add_option("--jobs", experiment.jobs, "runs at a time (each on its own DDS domain)");
+  exp_cmd->add_flag("--resume", experiment.resume,
+                    "keep the runs already finished in --out with the same config; run the rest");
 
   std::string compose_mission;
   auto* compose_cmd = cli.add_subcommand("compose", "print the docker compose file of a mission");
-  compose_cmd->add_option("mission", compose_mission, "mission YAML under config/")->required()->check(CLI::ExistingFile);
+  compose_cmd->add_option("mission", compose_mission, "mission YAML under config/")
+      ->required()
+      ->check(CLI::ExistingFile);
 
   auto* list_cmd = cli.add_subcommand("components", "list the components this build can run");
 

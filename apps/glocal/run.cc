@@ -340,7 +340,12 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
   }
 
   std::filesystem::create_directories(run_dir / "logs");
+  // A run starts from nothing. What a run persists (submaps/) is for restarting one of its
+  // crashed processes; an earlier run in the same folder must not be resumed by this one, nor
+  // its summary pass for this run's.
   std::filesystem::remove_all(run_dir / "components");
+  std::filesystem::remove_all(run_dir / "submaps");
+  std::filesystem::remove(run_dir / "summary.json");
   {
     YAML::Emitter out;
     out << mission->Effective();

@@ -317,6 +317,31 @@ TEST(LauncherExperiment, ThreeSeedsRunInParallelAndDiffer) {
     csv_hashes.insert(rows[r][index]);
   }
   EXPECT_EQ(csv_hashes, hashes);
+
+  // --resume keeps the runs that finished and runs again the one whose summary is gone (a run
+  // cut short): the kept summaries are the same files, the new one gives the same hash.
+  const std::string cut = experiment["runs"][0]["id"].get<std::string>();
+  ASSERT_TRUE(fs::remove(out / "runs" / cut / "summary.json"));
+  const auto g =
+      RunLauncher({"experiment", (SourceDir() / "config/experiments/relay_seeds.yaml").string(),
+                   "--out", out.string(), "--jobs", "2", "--resume"},
+                  dir.path(), "resume", 900s);
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  const nlohmann::json resumed = ReadJson(out / "experiment.json");
+  ASSERT_TRUE(resumed.is_object() && resumed["runs"].size() == 3u) << g.err;
+  for (size_t i = 0; i < 3; ++i) {
+    const auto& before = experiment["runs"][i];
+    const auto& after = resumed["runs"][i];
+    EXPECT_EQ(after.value("result", ""), "ok") << after.dump(2);
+    EXPECT_EQ(after["summary"]["components"]["relay_sink"]["node"]["hash"],
+              before["summary"]["components"]["relay_sink"]["node"]["hash"]);
+    if (i == 0) {
+      EXPECT_NE(after["summary"].value("wall_s", 0.0), before["summary"].value("wall_s", 0.0))
+          << "the cut run was not run again";
+    } else {
+      EXPECT_EQ(after["summary"], before["summary"]) << "a finished run was run again";
+    }
+  }
 }
 
 // ----------------------------------------------------------------------------------------
