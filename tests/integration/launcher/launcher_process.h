@@ -347,9 +347,9 @@ inline std::set<unsigned long> LockedInodes() {
 // One look at /dev/shm: the given processes' data-sharing pools (pid bits in the GUID), and
 // Fast DDS transport segments/ports that appeared since `before` and that no live process
 // maps or locks. A segment counts as held while its "_el" lock file is locked: its owner
-// creates and locks that file before it creates and maps the segment (the lock file's inode
-// is the older one), so a concurrent test's process caught between those steps is not
-// counted.
+// creates that file before the segment (the lock file's inode is the older one) and holds its
+// lock while the segment lives, so a concurrent test's process whose segment exists but is
+// not mapped yet is not counted.
 inline std::set<std::string> ShmUnownedSince(const std::set<std::string>& before,
                                              const std::vector<pid_t>& pids) {
   std::set<std::string> left;
