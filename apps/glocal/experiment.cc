@@ -176,8 +176,6 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
-}  // namespace
-
 // The same document, whatever the style it was written in (block or flow, quoted or not).
 bool SameYaml(const YAML::Node& a, const YAML::Node& b) {
   if (a.Type() != b.Type()) return false;
@@ -218,6 +216,8 @@ std::string Finished(const Job& job) {
   if (!config.ok() || !SameYaml(*config, job.effective)) return "";
   return "finished earlier with the same config: " + summary.value("end_reason", "");
 }
+
+}  // namespace
 
 int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
   Result<YAML::Node> root = LoadYamlFile(request.file);
