@@ -59,7 +59,9 @@ TEST(ExploreRun, TheRoomIsExploredFinishedWithoutCollisionTheSameEveryRun) {
     ASSERT_EQ(fields.size(), 15u) << line;
     EXPECT_TRUE(field.size() >= 2 && field.front() == '"' && field.back() == '"') << line;
     EXPECT_GT(std::stod(fields[0]), 0.0) << line;
-    if (!fields[11].empty()) EXPECT_GE(std::stod(fields[11]), 0.0) << line;  // the window distance
+    if (!fields[11].empty()) {  // the window distance
+      EXPECT_GE(std::stod(fields[11]), 0.0) << line;
+    }
     const double unobserved = std::stod(fields[14]);
     EXPECT_TRUE(unobserved >= 0.0 && unobserved <= 1.0) << line;
     last_state = fields[1];
