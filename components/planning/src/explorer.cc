@@ -187,24 +187,47 @@ ExplorerOutput Explorer::FlyTo(const Pose4Dof& target, const SimTime& now, const
           .reason = std::move(reason)};
 }
 
-std::optional<ExplorerOutput> Explorer::FlyPath(const Eigen::Vector3d& target_O,
-                                                const ExplorerInput& input, const MapQuery& map,
-                                                std::string reason) {
+bool Explorer::WayAheadObserved(const Eigen::Vector3d& p_O, const FollowDecision& d,
+                                const MapQuery& map) const {
+  const double skip = map.grid().voxel_size();
+  double travelled = 0.0;  // along the way from p_O
+  Eigen::Vector3d a = p_O;
+  const auto observed_to = [&](const Eigen::Vector3d& b) {
+    const double length = (b - a).norm();
+    if (length < 1e-9) return true;
+    const Eigen::Vector3d dir = (b - a) / length;
+    const double from = std::clamp(skip - travelled, 0.0, length);
+    const double to = std::min(length, config_.view_lookahead_m - travelled);
+    const bool observed =
+        to <= from || map.SegmentObservedFree(a + dir * from, a + dir * to, config_.guard_radius_m);
+    travelled += length;
+    a = b;
+    return observed;
+  };
+  if (!observed_to(d.target_O)) return false;
+  for (const Eigen::Vector3d& b : d.beyond_O) {
+    if (travelled >= config_.view_lookahead_m) break;
+    if (!observed_to(b)) return false;
+  }
+  return true;
+}
+
+std::optional<ExplorerOutput> Explorer::FlyPath(const FollowDecision& d, const ExplorerInput& input,
+                                                const MapQuery& map, std::string reason) {
   const Eigen::Vector3d p = input.T_O_B.position();
-  const Eigen::Vector3d d = target_O - p;
-  const double length = d.norm();
+  const Eigen::Vector3d way = d.target_O - p;
   const double yaw_now = input.T_O_B.yaw();
-  if (length < 1e-6) return FlyTo(Pose4Dof(target_O, yaw_now), input.now, input.T_O_B, reason);
-  const double yaw = view_.YawFor(d, yaw_now);
-  const Eigen::Vector3d ahead = p + d * (std::min(config_.view_lookahead_m, length) / length);
-  if (!view_.Sees(yaw_now, d) && !map.SegmentTraversable(p, ahead, config_.guard_radius_m)) {
+  if (way.norm() < 1e-6)
+    return FlyTo(Pose4Dof(d.target_O, yaw_now), input.now, input.T_O_B, reason);
+  const double yaw = view_.YawFor(way, yaw_now);
+  if (!view_.Sees(yaw_now, way) && !WayAheadObserved(p, d, map)) {
     if (std::abs(WrapAngle(yaw - yaw_now)) > kViewYawToleranceRad) {
       ++stats_.view_turns;
       return FlyTo(Pose4Dof(p, yaw), input.now, input.T_O_B, reason + ", turning to see the way");
     }
-    if (!view_.Sees(yaw, d)) return std::nullopt;
+    if (!view_.Sees(yaw, way)) return std::nullopt;
   }
-  return FlyTo(Pose4Dof(target_O, yaw), input.now, input.T_O_B, std::move(reason));
+  return FlyTo(Pose4Dof(d.target_O, yaw), input.now, input.T_O_B, std::move(reason));
 }
 
 ExplorerOutput Explorer::Hold(const Pose4Dof& T_O_B, std::string reason) const {
@@ -366,7 +389,7 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
     Count(d);
     if (d.state == FollowState::kFlying) {
       if (std::optional<ExplorerOutput> out =
-              FlyPath(d.target_O, input, map, "awaiting a path, backing along the trajectory")) {
+              FlyPath(d, input, map, "awaiting a path, backing along the trajectory")) {
         return *out;
       }
     }
@@ -392,7 +415,7 @@ ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map)
   Count(d);
   if (d.state == FollowState::kFlying) {
     if (std::optional<ExplorerOutput> out =
-            FlyPath(d.target_O, input, map,
+            FlyPath(d, input, map,
                     state_ == ExplorerState::kGlobal ? "global: flying the path"
                                                      : "backtracking along the trajectory")) {
       return *out;

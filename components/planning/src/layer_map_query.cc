@@ -28,38 +28,52 @@ std::optional<double> LayerMapQuery::WindowDistance(const Eigen::Vector3d& p_O) 
   return static_cast<double>(v->distance_m);
 }
 
-bool LayerMapQuery::Sphere(const Eigen::Vector3d& p_O, double radius_m, bool optimistic) const {
+bool LayerMapQuery::Sphere(const Eigen::Vector3d& p_O, double radius_m,
+                           Unobserved unobserved) const {
   if (!p_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) return false;
   const voxel::EsdfVoxel* v = window_.FindVoxel(window_.grid().VoxelOf(p_O));
   if (v == nullptr || v->state == voxel::VoxelState::kUnknown) {
-    return optimistic || (clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_);
+    switch (unobserved) {
+      case Unobserved::kBlocked:
+        return false;
+      case Unobserved::kClearing:
+        return clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
+      case Unobserved::kFree:
+        return true;
+    }
+    return false;
   }
   return static_cast<double>(v->distance_m) >= radius_m + voxel::HalfDiagonal(window_.grid());
 }
 
 bool LayerMapQuery::Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O, double radius_m,
-                            bool optimistic) const {
+                            Unobserved unobserved) const {
   if (!a_O.allFinite() || !b_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
     return false;
   }
   return voxel::AllSegmentBalls(
       a_O, b_O, radius_m, 0.5 * window_.grid().voxel_size(),
-      [&](const Eigen::Vector3d& p, double r) { return Sphere(p, r, optimistic); });
+      [&](const Eigen::Vector3d& p, double r) { return Sphere(p, r, unobserved); });
 }
 
 bool LayerMapQuery::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
-  return Sphere(p_O, radius_m, false);
+  return Sphere(p_O, radius_m, Unobserved::kClearing);
 }
 
 bool LayerMapQuery::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                        double radius_m) const {
-  return Segment(a_O, b_O, radius_m, false);
+  return Segment(a_O, b_O, radius_m, Unobserved::kClearing);
 }
 
 bool LayerMapQuery::SegmentTraversableOptimistic(const Eigen::Vector3d& a_O,
                                                  const Eigen::Vector3d& b_O,
                                                  double radius_m) const {
-  return Segment(a_O, b_O, radius_m, true);
+  return Segment(a_O, b_O, radius_m, Unobserved::kFree);
+}
+
+bool LayerMapQuery::SegmentObservedFree(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                        double radius_m) const {
+  return Segment(a_O, b_O, radius_m, Unobserved::kBlocked);
 }
 
 voxel::VoxelState LayerMapQuery::GainState(const voxel::VoxelIndex& v_O) const {

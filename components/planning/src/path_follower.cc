@@ -134,6 +134,7 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
   return {.state = FollowState::kFlying,
           .target_O = points_O[target],
           .waypoint_O = resolved_O[target],
+          .beyond_O = {points_O.begin() + static_cast<std::ptrdiff_t>(target) + 1, points_O.end()},
           .reason = "",
           .repaired = repaired,
           .squeezed = squeezed};

@@ -297,6 +297,58 @@ TEST(Explorer, DoesNotFlyBlindUpAClimbTooSteepToSee) {
   EXPECT_EQ(out.target_O.position(), top);
 }
 
+// Tunnels, seed 4, moderate drift: the next waypoint 0.57 m up a 36.5 degree climb no yaw lets
+// the lidar see, the way unobserved but inside the clearing sphere. The sphere lets the robot
+// start; it is not a view of the way: the path is given up as blind. Observed, it is flown.
+TEST(Explorer, TheClearingSphereDoesNotCountAsHavingSeenTheWay) {
+  const test::FakeMap hall = ObservedHall();
+  test::FakeMap low = ObservedBelowTheClimb();
+  low.SetClearingSphere(kClimbStart, ExplorerConfig{}.clearing_radius_m);
+  const double climb = 36.5 * kDegToRad;
+  const Vector3d top = kClimbStart + 0.57 * Vector3d(std::cos(climb), 0.0, std::sin(climb));
+  ASSERT_TRUE(low.SegmentTraversable(kClimbStart, top, ExplorerConfig{}.guard_radius_m));
+  Flight run;
+  ASSERT_TRUE(StartClimb(run, hall, top));
+  ExplorerOutput out = run.Step(low);  // turns as far as it helps: facing away
+  EXPECT_EQ(out.target_O.position(), kClimbStart);
+  EXPECT_NEAR(std::abs(out.target_O.yaw()), std::numbers::pi, 1e-9);
+  out = run.Step(low);
+  ASSERT_TRUE(out.request_id.has_value());
+  EXPECT_EQ(run.explorer.stats().blind_paths, 1u);
+
+  Flight observed;
+  ASSERT_TRUE(StartClimb(observed, hall, top));
+  out = observed.Step(hall);
+  EXPECT_EQ(out.target_O.position(), top);
+  EXPECT_EQ(observed.explorer.stats().view_turns, 0u);
+}
+
+// The way ahead runs on past a short first segment: 0.4 m up 16.7 degrees (a yaw sees it) to a
+// waypoint inside the observed space, then on up the climb where nothing is observed. The
+// robot turns to see the way before it flies, as it does for a long segment.
+TEST(Explorer, TheWayAheadRunsPastTheTarget) {
+  const test::FakeMap hall = ObservedHall();
+  test::FakeMap low = ObservedBelowTheClimb();
+  const Vector3d dir = Vector3d(5.0, 0.0, 1.5).normalized();  // 16.7 degrees up along +x
+  const Vector3d near = kClimbStart + 0.4 * dir;              // observed (below +0.3 m)
+  ASSERT_TRUE(low.SegmentObservedFree(kClimbStart, near, ExplorerConfig{}.guard_radius_m));
+  Flight run;
+  const uint64_t id = run.UntilRequest(hall);
+  ASSERT_NE(id, 0u);
+  run.Step(hall, {Answer(id, PathAnswer::Status::kFound,
+                         {{std::nullopt, near},
+                          {std::nullopt, kClimbStart + 5.0 * dir},
+                          {std::nullopt, kClimbStart + 6.0 * dir}})});
+  run.pose = Pose4Dof(kClimbStart, 0.0);
+  ASSERT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+  // Between the robot and the far waypoints the window sees nothing: the follower's target is
+  // the near one (the far ones are in reach only optimistically, the near one is observed).
+  const ExplorerOutput out = run.Step(low);
+  ASSERT_FALSE(out.hold);
+  EXPECT_EQ(out.target_O.position(), kClimbStart);
+  EXPECT_EQ(run.explorer.stats().view_turns, 1u);
+}
+
 // A 4 m wide, 3 m tall corridor along +x, and with `bend` one that turns left into +y at
 // x = 10, observed up to 3 m beyond the farthest x and y the robot reached (a crude sensor),
 // flown by a vehicle that moves at most 0.1 m per step and turns at once. Returns the explorer's

@@ -32,36 +32,49 @@ double FakeMap::DistanceToObstacles(const Eigen::Vector3d& p) const {
   return d;
 }
 
-bool FakeMap::Sphere(const Eigen::Vector3d& p, double radius, bool optimistic) const {
+bool FakeMap::Sphere(const Eigen::Vector3d& p, double radius, Unobserved unobserved) const {
   if (!p.allFinite()) return false;
   if (!Observed(p)) {
-    return optimistic || (clearing_centre_ && (p - *clearing_centre_).norm() <= clearing_radius_);
+    switch (unobserved) {
+      case Unobserved::kBlocked:
+        return false;
+      case Unobserved::kClearing:
+        return clearing_centre_ && (p - *clearing_centre_).norm() <= clearing_radius_;
+      case Unobserved::kFree:
+        return true;
+    }
+    return false;
   }
   return DistanceToObstacles(p) >= radius;
 }
 
 bool FakeMap::Segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
-                      bool optimistic) const {
+                      Unobserved unobserved) const {
   ++segment_checks;
   const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
   for (int i = 0; i <= n; ++i) {
-    if (!Sphere(a + (b - a) * (static_cast<double>(i) / n), radius, optimistic)) return false;
+    if (!Sphere(a + (b - a) * (static_cast<double>(i) / n), radius, unobserved)) return false;
   }
   return true;
 }
 
 bool FakeMap::SphereTraversable(const Eigen::Vector3d& p_O, double radius_m) const {
-  return Sphere(p_O, radius_m, false);
+  return Sphere(p_O, radius_m, Unobserved::kClearing);
 }
 
 bool FakeMap::SegmentTraversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                  double radius_m) const {
-  return Segment(a_O, b_O, radius_m, false);
+  return Segment(a_O, b_O, radius_m, Unobserved::kClearing);
 }
 
 bool FakeMap::SegmentTraversableOptimistic(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                            double radius_m) const {
-  return Segment(a_O, b_O, radius_m, true);
+  return Segment(a_O, b_O, radius_m, Unobserved::kFree);
+}
+
+bool FakeMap::SegmentObservedFree(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                  double radius_m) const {
+  return Segment(a_O, b_O, radius_m, Unobserved::kBlocked);
 }
 
 std::optional<double> FakeMap::WindowDistance(const Eigen::Vector3d& p_O) const {

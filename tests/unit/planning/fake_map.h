@@ -36,15 +36,17 @@ class FakeMap final : public MapQuery {
                           double radius_m) const override;
   bool SegmentTraversableOptimistic(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                     double radius_m) const override;
+  bool SegmentObservedFree(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                           double radius_m) const override;
   std::optional<double> WindowDistance(const Eigen::Vector3d& p_O) const override;
   voxel::VoxelState GainState(const voxel::VoxelIndex& v_O) const override;
 
   mutable size_t segment_checks = 0;
 
  private:
-  bool Sphere(const Eigen::Vector3d& p, double radius, bool optimistic) const;
+  bool Sphere(const Eigen::Vector3d& p, double radius, Unobserved unobserved) const;
   bool Segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
-               bool optimistic) const;
+               Unobserved unobserved) const;
 
   voxel::Grid grid_;
   std::vector<Eigen::AlignedBox3d> obstacles_;

@@ -48,6 +48,11 @@ TEST(LayerMapQuery, CollisionChecksUseTheWindowAndTheClearingSphere) {
   map.SetClearingSphere({0.0, 0.0, 0.0}, 1.1);
   EXPECT_TRUE(map.SegmentTraversable({-1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 0.5));
   EXPECT_FALSE(map.SegmentTraversable({-2.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 0.5));
+  // What the robot flies into must have been observed: the clearing sphere does not count.
+  EXPECT_FALSE(map.SegmentObservedFree({-1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, 0.5));
+  EXPECT_FALSE(map.SegmentObservedFree({-0.1, 0.0, 0.0}, {0.5, 0.0, 0.0}, 0.5));
+  EXPECT_TRUE(map.SegmentObservedFree({0.1, 0.0, 0.0}, {5.0, 0.0, 0.0}, 1.0));
+  EXPECT_FALSE(map.SegmentObservedFree({1.0, 0.0, 0.0}, {7.5, 0.0, 0.0}, 1.0));
   // The optimistic check still stops at what the window knows.
   EXPECT_FALSE(map.SegmentTraversableOptimistic({-5.0, 0.0, 0.0}, {7.5, 0.0, 0.0}, 1.0));
   // Non-finite input is never traversable.

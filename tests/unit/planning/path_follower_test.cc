@@ -33,11 +33,13 @@ TEST(PathFollower, ShortensToTheFarthestWaypointInSightAndArrives) {
   FollowDecision d = follower.Update({-5.0, 0.0, 0.0}, poses, map);
   ASSERT_EQ(d.state, FollowState::kFlying);
   EXPECT_EQ(d.target_O, Vector3d(-3.0, 8.0, 0.0));  // the wall hides the others
+  EXPECT_EQ(d.beyond_O, (std::vector<Vector3d>{{3.0, 8.0, 0.0}, {5.0, 0.0, 0.0}}));
   EXPECT_EQ(follower.remaining(), 3u);
   // Past the wall's end everything is in sight: straight to the last one.
   d = follower.Update({2.0, 8.0, 0.0}, poses, map);
   ASSERT_EQ(d.state, FollowState::kFlying);
   EXPECT_EQ(d.target_O, Vector3d(5.0, 0.0, 0.0));
+  EXPECT_TRUE(d.beyond_O.empty());
   EXPECT_EQ(follower.remaining(), 1u);
   EXPECT_EQ(follower.skipped(), 2u);
   d = follower.Update({5.1, 0.1, 0.0}, poses, map);

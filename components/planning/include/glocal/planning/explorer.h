@@ -99,7 +99,8 @@ struct ExplorerConfig {
   // Path following faces the way so that the lidar sees the line of flight at least this far
   // inside its vertical band (FlightView: climbing steeper than 7.5 degrees facing forward flies
   // blind), and turns on the spot first when it faces elsewhere and the window has not yet
-  // observed the next view_lookahead_m of the line free at the guard radius. A surface h above
+  // observed the next view_lookahead_m of the path free at the guard radius (WayAheadObserved:
+  // the clearing sphere does not count, the path runs on past the target). A surface h above
   // the line is seen from h / tan(margin) away: 0.8 m (the tunnels' guard radius) from 9.1 m at
   // 5 degrees, inside the 10.5 m range. Level flight faces the way (7.5 degrees inside the band)
   // at margins below 7.5. The lookahead covers the clearing sphere plus the stopping distance
@@ -145,7 +146,7 @@ struct ExplorerConfig {
     v("view_margin_deg", view_margin_deg,
       "path following keeps the line of flight this far inside the lidar's vertical band");
     v("view_lookahead_m", view_lookahead_m,
-      "... and turns on the spot first while this much of the line ahead is not observed free");
+      "... and turns on the spot first while this much of the path ahead is not observed free");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -232,12 +233,19 @@ class Explorer {
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
   ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
                        std::string reason);
-  // FlyTo for path following, at the yaw that lets the lidar see the line to the target
-  // (FlightView). Where the window has not observed the next view_lookahead_m of the line, it
-  // turns on the spot to that yaw first, and where no yaw sees the line (too steep) it does not
-  // fly: nullopt.
-  std::optional<ExplorerOutput> FlyPath(const Eigen::Vector3d& target_O, const ExplorerInput& input,
+  // FlyTo for path following (d flying), at the yaw that lets the lidar see the line to the
+  // target (FlightView). Where the current yaw does not see it and the window has not observed
+  // the way ahead (WayAheadObserved), it turns on the spot to that yaw first, and where no yaw
+  // sees the line (too steep) it does not fly: nullopt.
+  std::optional<ExplorerOutput> FlyPath(const FollowDecision& d, const ExplorerInput& input,
                                         const MapQuery& map, std::string reason);
+  // The window observed the next view_lookahead_m of the way free at the guard radius, clearing
+  // sphere or not (MapQuery::SegmentObservedFree): along the path from p_O through the target
+  // and the waypoints beyond it (stopping takes the robot past a short segment's end), from one
+  // voxel out. The robot's own voxel is the sensor's, which projective integration does not
+  // update while its centre lies outside the lidar's band.
+  bool WayAheadObserved(const Eigen::Vector3d& p_O, const FollowDecision& d,
+                        const MapQuery& map) const;
   ExplorerOutput Hold(const Pose4Dof& T_O_B, std::string reason) const;
   bool Reached(const Pose4Dof& T_O_B, const SimTime& now) const;
   bool NearlyReached(const Pose4Dof& T_O_B) const;

@@ -31,15 +31,17 @@ class LayerMapQuery final : public MapQuery {
                           double radius_m) const override;
   bool SegmentTraversableOptimistic(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                     double radius_m) const override;
+  bool SegmentObservedFree(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                           double radius_m) const override;
   std::optional<double> WindowDistance(const Eigen::Vector3d& p_O) const override;
   voxel::VoxelState GainState(const voxel::VoxelIndex& v_O) const override;
 
  private:
-  // A ball at p_O judged on the window's voxel; where the window has not observed it: accepted
-  // if optimistic, else only inside the clearing sphere.
-  bool Sphere(const Eigen::Vector3d& p_O, double radius_m, bool optimistic) const;
+  // A ball at p_O judged on the window's voxel; where the window has not observed it, as
+  // `unobserved` says.
+  bool Sphere(const Eigen::Vector3d& p_O, double radius_m, Unobserved unobserved) const;
   bool Segment(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O, double radius_m,
-               bool optimistic) const;
+               Unobserved unobserved) const;
 
   const voxel::EsdfLayer& window_;
   LocalAreaState local_area_;

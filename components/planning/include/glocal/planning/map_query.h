@@ -30,6 +30,13 @@
 
 namespace glocal::planning {
 
+// How the collision checks take a ball whose centre's voxel the window has not observed.
+enum class Unobserved {
+  kBlocked,   // SegmentObservedFree
+  kClearing,  // SphereTraversable, SegmentTraversable: free inside the clearing sphere only
+  kFree,      // SegmentTraversableOptimistic
+};
+
 class MapQuery {
  public:
   virtual ~MapQuery() = default;
@@ -47,6 +54,13 @@ class MapQuery {
   // paths); the window fills in ahead of the robot and the collision guard re-checks.
   virtual bool SegmentTraversableOptimistic(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
                                             double radius_m) const = 0;
+  // The same with no clearing sphere either: the window observed the voxel of every sample and
+  // sees its ball free. For what the robot is about to fly into: the clearing sphere lets it
+  // start, it must not stand in for having seen the way ahead (tunnels, seed 4, moderate drift:
+  // a 0.57 m segment up a 36.5 degree climb, all inside the sphere, passed the view check, and
+  // the robot flew a line no yaw lets the lidar see until it touched the wall).
+  virtual bool SegmentObservedFree(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
+                                   double radius_m) const = 0;
   // The window's ESDF distance at p_O (unknown space counted as free), or nullopt where the
   // window has not observed the voxel of p_O.
   virtual std::optional<double> WindowDistance(const Eigen::Vector3d& p_O) const = 0;

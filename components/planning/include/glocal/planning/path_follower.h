@@ -76,6 +76,8 @@ struct FollowDecision {
   // Flying: the target's waypoint, blocked: the first blocked one, where its submap puts it
   // (target_O may have been repaired away from it); else the robot.
   Eigen::Vector3d waypoint_O = Eigen::Vector3d::Zero();
+  // Flying: the waypoints after the target, as target_O is (resolved, repaired): the way on.
+  std::vector<Eigen::Vector3d> beyond_O = {};
   std::string reason;     // why, when blocked or lost
   size_t repaired = 0;    // waypoints moved away from an obstacle in this update
   bool squeezed = false;  // the target is in reach only at the squeeze radius
