@@ -113,10 +113,11 @@ void Explorer::Remember(const Eigen::Vector3d& p_O) {
 
 std::vector<PathWaypoint> Explorer::BacktrackWaypoints() const {
   std::vector<PathWaypoint> out;
-  double walked = 0.0;
-  for (size_t i = trajectory_O_.size(); i-- > 1 && walked < config_.backtrack_distance_m;) {
-    walked += (trajectory_O_[i] - trajectory_O_[i - 1]).norm();
-    out.push_back({std::nullopt, trajectory_O_[i - 1]});
+  if (trajectory_O_.empty()) return out;
+  const Eigen::Vector3d& from = trajectory_O_.back();
+  for (size_t i = trajectory_O_.size() - 1; i-- > 0;) {
+    out.push_back({std::nullopt, trajectory_O_[i]});
+    if ((trajectory_O_[i] - from).norm() >= config_.backtrack_distance_m) break;
   }
   return out;
 }
@@ -244,6 +245,7 @@ ExplorerOutput Explorer::Request(const ExplorerInput& input, const std::string& 
   target_.reset();
   awaited_id_ = next_request_id_++;
   requested_at_ = input.now;
+  awaited_avoids_ = !avoid_O_.empty();
   ++stats_.path_requests;
   ExplorerOutput out = Hold(input.T_O_B, "asking for the closest frontier: " + why);
   out.request_id = awaited_id_;
@@ -368,8 +370,14 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
       case PathAnswer::Status::kRejected: {
         ++stats_.paths_unreachable;
         const bool no_start = a.status == PathAnswer::Status::kNoStart;
-        if (no_start ? ++no_start_in_a_row_ >= 4 * config_.max_unreachable
-                     : ++unreachable_in_a_row_ >= config_.max_unreachable) {
+        if (awaited_avoids_) {
+          // The avoided waypoints may be what cut the way (tunnels, seed 9, moderate drift: the
+          // only way on ran past them, and the mission ended "explored" at 90.8 % coverage).
+          // Forget them; such an answer does not count towards the end.
+          avoid_O_.clear();
+          ++stats_.avoid_resets;
+        } else if (no_start ? ++no_start_in_a_row_ >= 4 * config_.max_unreachable
+                            : ++unreachable_in_a_row_ >= config_.max_unreachable) {
           state_ = ExplorerState::kFinished;
           return Hold(input.T_O_B, "explored: no reachable frontier left (" + a.reason + ")");
         }

@@ -123,6 +123,65 @@ TEST(Explorer, BacktracksWhenNoFrontierIsReachableAndEndsAfterMaxUnreachable) {
   EXPECT_EQ(run.explorer.stats().backtracks, static_cast<uint64_t>(max_unreachable - 1));
 }
 
+// Backtracking goes back along the trajectory until it is backtrack_distance_m away, however
+// often the robot went back and forth before.
+TEST(Explorer, BacktracksToWhereItIsTheDistanceAway) {
+  const test::FakeMap map = ObservedHall();
+  Flight run;
+  uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  // 10 m along +x, then 4 times back and forth over the last 3 m.
+  std::vector<PathWaypoint> shuttle = {{std::nullopt, Vector3d(10.0, 0.0, 0.0)}};
+  for (int i = 0; i < 4; ++i) {
+    shuttle.push_back({std::nullopt, Vector3d(7.0, 0.0, 0.0)});
+    shuttle.push_back({std::nullopt, Vector3d(10.0, 0.0, 0.0)});
+  }
+  shuttle.push_back({std::nullopt, Vector3d(10.0, 1.0, 0.0)});  // the frontier point
+  run.Step(map, {Answer(id, PathAnswer::Status::kFound, shuttle)});
+  for (int i = 0; i < 400 && run.explorer.state() == ExplorerState::kGlobal; ++i) run.Step(map);
+  ASSERT_EQ(run.explorer.state(), ExplorerState::kLocal);
+  ASSERT_NEAR(run.pose.position().x(), 10.0, 0.5);
+  id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  const Vector3d from = run.pose.position();
+  run.Step(map, {Answer(id, PathAnswer::Status::kUnreachable)});
+  ASSERT_EQ(run.explorer.state(), ExplorerState::kBacktracking);
+  for (int i = 0; i < 400 && run.explorer.state() == ExplorerState::kBacktracking; ++i) {
+    run.Step(map);
+  }
+  EXPECT_GE((run.pose.position() - from).norm(), ExplorerConfig{}.backtrack_distance_m - 0.5);
+}
+
+// A request that avoided blocked waypoints and found nothing drops them and does not count
+// towards the end: they may be what cut the way.
+TEST(Explorer, NoPathWithAvoidedWaypointsDropsThemAndDoesNotEndTheMission) {
+  test::FakeMap map = ObservedHall();
+  map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
+  Flight run;
+  uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  run.Step(
+      map,
+      {Answer(id, PathAnswer::Status::kFound,
+              {{std::nullopt, Vector3d(4.2, 0.0, 0.0)}, {std::nullopt, Vector3d(4.2, 1.0, 0.0)}})});
+  ExplorerOutput out = run.Step(map);  // blocked: replans, avoiding the waypoint
+  ASSERT_TRUE(out.request_id.has_value());
+  ASSERT_EQ(out.avoid_O.size(), 1u);
+  const int max_unreachable = ExplorerConfig{}.max_unreachable;
+  for (int i = 0; i < max_unreachable; ++i) {
+    run.Step(map, {Answer(*out.request_id, PathAnswer::Status::kUnreachable)});
+    ASSERT_EQ(run.explorer.state(), ExplorerState::kBacktracking) << "answer " << i;
+    out = {};
+    for (int k = 0; k < 400 && !out.request_id; ++k) out = run.Step(map);
+    ASSERT_TRUE(out.request_id.has_value()) << "answer " << i;
+    EXPECT_TRUE(out.avoid_O.empty());
+  }
+  EXPECT_EQ(run.explorer.stats().avoid_resets, 1u);
+  // Only the answers to avoid-free requests count: the first of them was answer 1.
+  run.Step(map, {Answer(*out.request_id, PathAnswer::Status::kUnreachable)});
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kFinished);
+}
+
 TEST(Explorer, AnUnansweredRequestIsSentAgain) {
   const test::FakeMap map = ObservedHall();
   Flight run;

@@ -243,6 +243,7 @@ class ExploreNode final : public transport::Node {
             {"waypoint_repairs", s.waypoint_repairs},
             {"squeezed_steps", s.squeezed_steps},
             {"view_turns", s.view_turns},
+            {"avoid_resets", s.avoid_resets},
             {"blind_paths", s.blind_paths},
             {"avoided", s.avoided},
             {"gain_evaluations", s.gain_evaluations},

@@ -14,12 +14,16 @@
 //   global    flies the answer's anchored waypoints (PathFollower); on arrival, or after
 //             max_replans blocked replans, local planning resumes at the robot.
 //   backtrack no frontier is reachable, or no skeleton near the robot to start a path from:
-//             flies back backtrack_distance_m along its own trajectory (towards older,
-//             finished submaps), then plans locally again.
+//             flies back along its own trajectory (towards older, finished submaps) to the
+//             first point backtrack_distance_m away in a straight line, then plans locally
+//             again. Walked length would not do: a robot that went back and forth walks it
+//             without getting anywhere (tunnels, seed 9: four backtracks of 2-5 s each).
 //   finished  the service says no frontier is left: the map is complete; or max_unreachable
 //             answers in a row found no path to any frontier (or 4 x max_unreachable could not
 //             start one), after backtracking and local planning between them: what is left
 //             cannot be reached at the robot's radius (complete() tells the two apart). Hold.
+//             An answer to a request that avoided blocked waypoints does not count: it drops
+//             them instead, since they may be what cut the way.
 //
 // A collision guard runs every step (>= 10 Hz at the 0.1 s control step): if the window sees an
 // obstacle on the line to the current target, the robot stops at the safest nearby point and
@@ -136,7 +140,8 @@ struct ExplorerConfig {
       "hovering while awaiting a path at most this long, then backing along the trajectory");
     v("max_replans", max_replans, "replans of a blocked global path before planning locally");
     v("backtrack_distance_m", backtrack_distance_m,
-      "how far back along its trajectory the robot flies when no frontier is reachable");
+      "when no frontier is reachable, the robot flies back along its trajectory until this far "
+      "away (straight line)");
     v("trajectory_spacing_m", trajectory_spacing_m, "spacing of the remembered trajectory");
     v("max_unreachable", max_unreachable,
       "path answers in a row without a reachable frontier before exploration ends");
@@ -198,6 +203,7 @@ struct ExplorerStats {
   uint64_t view_turns = 0;        // path steps spent turning on the spot to see the way
   uint64_t blind_paths = 0;       // paths given up: steeper than the lidar sees, not observed
   uint64_t avoided = 0;           // blocked waypoints added to the requests' avoid list
+  uint64_t avoid_resets = 0;      // avoid lists dropped: the request found no path with them
   uint64_t gain_evaluations = 0;
 };
 
@@ -270,6 +276,7 @@ class Explorer {
   uint64_t next_request_id_ = 1;
   uint64_t awaited_id_ = 0;
   SimTime requested_at_;
+  bool awaited_avoids_ = false;  // the awaited request carried waypoints to avoid
   int32_t replans_ = 0;
   int32_t unreachable_in_a_row_ = 0;
   int32_t no_start_in_a_row_ = 0;
