@@ -35,6 +35,7 @@ namespace {
 
 struct Job {
   std::string id;
+  std::string mission_name;  // the mission's `name`
   std::filesystem::path mission;
   std::string drift;
   uint64_t seed = 0;
@@ -254,6 +255,7 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
       }
       for (uint64_t seed : config->seeds) {
         Job job;
+        job.mission_name = loaded->config.name;
         job.mission = mission;
         job.drift = drift.empty() ? loaded->config.drift : drift;
         job.seed = seed;
@@ -359,7 +361,7 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
     }
     nlohmann::json run = {
         {"id", job.id},
-        {"mission", summary.is_object() ? summary.value("mission", "") : ""},
+        {"mission", job.mission_name},
         {"mission_file", job.mission.string()},
         {"drift", job.drift},
         {"seed", job.seed},
@@ -374,10 +376,12 @@ int RunExperiment(const ExperimentRequest& request, std::stop_token stop) {
     rows.push_back(std::move(row));
   }
   nlohmann::json groups = nlohmann::json::object();
-  for (const auto& run : runs)
-    by_group[run["summary"].value("mission", run["id"].get<std::string>()) + "/" +
-             run["drift"].get<std::string>()]
-        .push_back(&run);
+  // Runs that were not run (an interrupted experiment) have no summary; they count in their
+  // group as not ok.
+  for (const auto& run : runs) {
+    by_group[run["mission"].get<std::string>() + "/" + run["drift"].get<std::string>()].push_back(
+        &run);
+  }
   int failed = 0;
   for (const auto& [group, members] : by_group) {
     std::vector<double> wall, rtf;

@@ -344,6 +344,40 @@ TEST(LauncherExperiment, ThreeSeedsRunInParallelAndDiffer) {
   }
 }
 
+// Ctrl-C during an experiment: the run in progress is stopped, the others are not started, and
+// the report still lists every run in its group, the stopped one as interrupted.
+TEST(LauncherExperiment, AnInterruptedExperimentReportsEveryRun) {
+  TempDir dir("experiment_sigint");
+  const fs::path out = dir.path() / "exp";
+  LauncherGuard guard;
+  const Child launcher = Start(
+      {Launcher(), "experiment", (SourceDir() / "config/experiments/relay_seeds.yaml").string(),
+       "--out", out.string(), "--jobs", "1"},
+      dir.path(), "launcher");
+  ASSERT_GT(launcher.pid, 0);
+  guard.pid = launcher.pid;
+  ASSERT_TRUE(WaitUntil([&] { return ChildNamed(launcher.pid, "glocal").has_value(); }, 60s, 20ms))
+      << ReadFile(launcher.err);
+  ASSERT_EQ(kill(launcher.pid, SIGINT), 0);
+  const auto status = WaitExit(launcher.pid, 120s);
+  ASSERT_TRUE(status.has_value()) << "the experiment did not stop";
+  guard.pid = -1;
+  const std::string err = ReadFile(launcher.err);
+  EXPECT_EQ(ExitCode(*status), 130) << err;
+  const nlohmann::json experiment = ReadJson(out / "experiment.json");
+  ASSERT_TRUE(experiment.is_object()) << err;
+  EXPECT_EQ(experiment.value("interrupted", false), true);
+  ASSERT_EQ(experiment["runs"].size(), 3u) << experiment.dump(2);
+  int not_run = 0;
+  for (const auto& run : experiment["runs"]) {
+    EXPECT_EQ(run.value("mission", ""), "relay_chain") << run.dump(2);
+    not_run += run.value("result", "") == "not run";
+  }
+  EXPECT_GE(not_run, 1) << experiment.dump(2);
+  ASSERT_EQ(experiment["groups"].size(), 1u) << experiment["groups"].dump(2);
+  EXPECT_EQ(experiment["groups"].begin().value().value("runs", 0), 3);
+}
+
 // ----------------------------------------------------------------------------------------
 
 std::vector<std::string> Split(const std::string& line) {
