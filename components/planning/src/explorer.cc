@@ -218,8 +218,9 @@ std::optional<ExplorerOutput> Explorer::FlyPath(const FollowDecision& d, const E
   const Eigen::Vector3d p = input.T_O_B.position();
   const Eigen::Vector3d way = d.target_O - p;
   const double yaw_now = input.T_O_B.yaw();
-  if (way.norm() < 1e-6)
+  if (way.norm() < 1e-6) {
     return FlyTo(Pose4Dof(d.target_O, yaw_now), input.now, input.T_O_B, reason);
+  }
   const double yaw = view_.YawFor(way, yaw_now);
   if (!view_.Sees(yaw_now, way) && !WayAheadObserved(p, d, map)) {
     if (std::abs(WrapAngle(yaw - yaw_now)) > kViewYawToleranceRad) {

@@ -33,15 +33,7 @@ bool LayerMapQuery::Sphere(const Eigen::Vector3d& p_O, double radius_m,
   if (!p_O.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) return false;
   const voxel::EsdfVoxel* v = window_.FindVoxel(window_.grid().VoxelOf(p_O));
   if (v == nullptr || v->state == voxel::VoxelState::kUnknown) {
-    switch (unobserved) {
-      case Unobserved::kBlocked:
-        return false;
-      case Unobserved::kClearing:
-        return clearing_centre_ && (p_O - *clearing_centre_).norm() <= clearing_radius_;
-      case Unobserved::kFree:
-        return true;
-    }
-    return false;
+    return UnobservedCountsAsFree(unobserved, p_O, clearing_centre_, clearing_radius_);
   }
   return static_cast<double>(v->distance_m) >= radius_m + voxel::HalfDiagonal(window_.grid());
 }

@@ -4,6 +4,20 @@
 
 namespace glocal::planning {
 
+bool UnobservedCountsAsFree(Unobserved unobserved, const Eigen::Vector3d& p_O,
+                            const std::optional<Eigen::Vector3d>& clearing_centre_O,
+                            double clearing_radius_m) {
+  switch (unobserved) {
+    case Unobserved::kBlocked:
+      return false;
+    case Unobserved::kClearing:
+      return clearing_centre_O && (p_O - *clearing_centre_O).norm() <= clearing_radius_m;
+    case Unobserved::kFree:
+      return true;
+  }
+  return false;
+}
+
 Eigen::Vector3d SafestNearby(const MapQuery& map, const Eigen::Vector3d& p, double reach_m) {
   Eigen::Vector3d best = p;
   double best_distance = map.WindowDistance(p).value_or(0.0);

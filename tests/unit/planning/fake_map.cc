@@ -35,15 +35,7 @@ double FakeMap::DistanceToObstacles(const Eigen::Vector3d& p) const {
 bool FakeMap::Sphere(const Eigen::Vector3d& p, double radius, Unobserved unobserved) const {
   if (!p.allFinite()) return false;
   if (!Observed(p)) {
-    switch (unobserved) {
-      case Unobserved::kBlocked:
-        return false;
-      case Unobserved::kClearing:
-        return clearing_centre_ && (p - *clearing_centre_).norm() <= clearing_radius_;
-      case Unobserved::kFree:
-        return true;
-    }
-    return false;
+    return UnobservedCountsAsFree(unobserved, p, clearing_centre_, clearing_radius_);
   }
   return DistanceToObstacles(p) >= radius;
 }

@@ -37,6 +37,12 @@ enum class Unobserved {
   kFree,      // SegmentTraversableOptimistic
 };
 
+// Whether a ball at p_O whose centre's voxel the window has not observed counts as free, as
+// `unobserved` says; the clearing sphere, if set, is centred at clearing_centre_O.
+bool UnobservedCountsAsFree(Unobserved unobserved, const Eigen::Vector3d& p_O,
+                            const std::optional<Eigen::Vector3d>& clearing_centre_O,
+                            double clearing_radius_m);
+
 class MapQuery {
  public:
   virtual ~MapQuery() = default;
