@@ -35,10 +35,11 @@ Evaluator::Evaluator(const EvaluationConfig& config, std::filesystem::path run_d
       reachable_(std::move(reachable)),
       period_(SimTime::FromSeconds(config.timeseries_period_s)) {}
 
-void Evaluator::AddPose(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O,
+bool Evaluator::AddPose(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O,
                         uint32_t collisions) {
-  trajectory_.Add(t, true_W, estimate_O);
+  if (!trajectory_.Add(t, true_W, estimate_O)) return false;
   collisions_ = collisions;
+  return true;
 }
 
 void Evaluator::AddScan(const Transform& T_W_S, std::span<const float> x_S,

@@ -23,7 +23,6 @@ int64_t AxisCount(double lo, double hi, double s) {
   return n;
 }
 
-
 }  // namespace
 
 Status GridIndex::Check(const Eigen::AlignedBox3d& box, double voxel_size_m) {
@@ -56,7 +55,8 @@ Status GridIndex::Check(const Eigen::AlignedBox3d& box, double voxel_size_m) {
 
 GridIndex::GridIndex(const Eigen::AlignedBox3d& box, double voxel_size_m)
     : box_(box), voxel_size_m_(voxel_size_m) {
-  if (Status status = Check(box, voxel_size_m); !status.ok()) Die("evaluation::GridIndex: " + status.reason());
+  if (Status status = Check(box, voxel_size_m); !status.ok())
+    Die("evaluation::GridIndex: " + status.reason());
   for (int k = 0; k < 3; ++k) {
     dims_[k] = static_cast<int>(AxisCount(box.min()[k], box.max()[k], voxel_size_m));
   }

@@ -4,8 +4,6 @@
 #include <bit>
 #include <cmath>
 
-#include "check.h"
-
 namespace glocal::evaluation {
 
 namespace {
@@ -34,10 +32,8 @@ Vector3 PositionError(const TrajectorySample& sample) {
   return sample.estimate_O.position() - sample.true_W.position();
 }
 
-void TrajectoryMetrics::Add(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O) {
-  GLOCAL_EVAL_CHECK(
-      samples_.empty() || t >= samples_.back().t,
-      "sample at " << t.ToString() << " after one at " << samples_.back().t.ToString());
+bool TrajectoryMetrics::Add(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O) {
+  if (!samples_.empty() && t < samples_.back().t) return false;
   TrajectorySample sample{t, true_W, estimate_O, 0.0};
   if (!samples_.empty()) {
     sample.distance_m =
@@ -51,6 +47,7 @@ void TrajectoryMetrics::Add(SimTime t, const Pose4Dof& true_W, const Pose4Dof& e
   hash_ = HashDouble(hash_, true_W.position().z());
   hash_ = HashDouble(hash_, true_W.yaw());
   samples_.push_back(sample);
+  return true;
 }
 
 double TrajectoryMetrics::position_error_m() const {

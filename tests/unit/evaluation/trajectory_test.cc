@@ -142,11 +142,16 @@ TEST(TrajectoryMetrics, HashIsTheDocumentedFnv1aOfTheTrueSamples) {
   EXPECT_NE(later.hash(), a.hash());
 }
 
-TEST(TrajectoryMetricsDeathTest, SamplesMustComeInTimeOrder) {
+TEST(TrajectoryMetrics, ASampleOlderThanTheLastIsRejectedAndChangesNothing) {
   TrajectoryMetrics metrics;
-  metrics.Add(Seconds(1), Pose4Dof(), Pose4Dof());
-  metrics.Add(Seconds(1), Pose4Dof(), Pose4Dof());  // equal times are allowed
-  EXPECT_DEATH(metrics.Add(Seconds(0.5), Pose4Dof(), Pose4Dof()), "after one at");
+  EXPECT_TRUE(metrics.Add(Seconds(1), Pose4Dof(), Pose4Dof()));
+  EXPECT_TRUE(metrics.Add(Seconds(1), Pose4Dof({1, 0, 0}, 0), Pose4Dof()));  // equal times: ok
+  const uint64_t hash = metrics.hash();
+  EXPECT_FALSE(metrics.Add(Seconds(0.5), Pose4Dof({9, 0, 0}, 0), Pose4Dof({0, 9, 0}, 0)));
+  EXPECT_EQ(metrics.size(), 2u);
+  EXPECT_EQ(metrics.hash(), hash);
+  EXPECT_DOUBLE_EQ(metrics.distance_m(), 1.0);
+  EXPECT_DOUBLE_EQ(metrics.max_position_error_m(), 1.0);
 }
 
 }  // namespace

@@ -54,8 +54,16 @@ class EvaluationNode final : public transport::Node {
   Status Step(const transport::Tick& tick) override {
     last_time_ = tick.time;
     for (auto& g : e_.ground_truth->TakeBefore(tick.time)) {
-      evaluator_->AddPose(transport::StampOf(*g), transport::FromWire(g->T_W_B()),
-                          transport::FromWire(g->T_O_B()), g->collisions());
+      const SimTime stamp = transport::StampOf(*g);
+      if (!evaluator_->AddPose(stamp, transport::FromWire(g->T_W_B()),
+                               transport::FromWire(g->T_O_B()), g->collisions())) {
+        // Only a second sender on this domain (another run) produces these.
+        if (out_of_order_poses_++ == 0)
+          spdlog::warn(
+              "dropped a ground-truth pose at {} older than the last one (counted as "
+              "dropped_out_of_order_poses; is another run on this DDS domain?)",
+              stamp.ToString());
+      }
     }
     for (auto& t : e_.scan_truth->TakeBefore(tick.time)) {
       truths_[t->scan_seq()] = transport::FromWire(t->T_W_S());
@@ -63,8 +71,14 @@ class EvaluationNode final : public transport::Node {
     for (auto& scan : e_.scan->TakeBefore(tick.time)) {
       const uint64_t seq = scan->header().seq();
       const auto truth = truths_.find(seq);
-      if (truth == truths_.end())
-        return Error{"scan " + std::to_string(seq) + " arrived without its ground truth"};
+      if (truth == truths_.end()) {
+        if (scans_without_truth_++ == 0)
+          spdlog::warn(
+              "dropped scan {}: no ground truth for it (counted as "
+              "dropped_scans_without_truth; is another run on this DDS domain?)",
+              seq);
+        continue;
+      }
       if (scan->num_points() > sensing::kMaxLidarPoints) {
         ++invalid_scans_;
         spdlog::warn("dropped scan {} with num_points {} > {}", seq, scan->num_points(),
@@ -106,6 +120,8 @@ class EvaluationNode final : public transport::Node {
     return {{"world", evaluator_->world().description},
             {"collision_events", collision_events_},
             {"dropped_invalid_scans", invalid_scans_},
+            {"dropped_scans_without_truth", scans_without_truth_},
+            {"dropped_out_of_order_poses", out_of_order_poses_},
             {"scan_queue",
              {{"received", e_.scan->stats().received},
               {"dropped_overflow", e_.scan->stats().dropped_overflow}}},
@@ -151,6 +167,8 @@ class EvaluationNode final : public transport::Node {
   SimTime last_time_ = SimTime::Zero();
   uint64_t collision_events_ = 0;
   uint64_t invalid_scans_ = 0;
+  uint64_t scans_without_truth_ = 0;
+  uint64_t out_of_order_poses_ = 0;
   bool finished_ = false;
   std::optional<Metrics> metrics_;
 };

@@ -72,7 +72,9 @@ class Evaluator {
   static Result<std::unique_ptr<Evaluator>> Create(const EvaluationConfig& config,
                                                    const std::filesystem::path& run_dir);
 
-  void AddPose(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O, uint32_t collisions);
+  // False: `t` is older than the last pose, which is rejected (TrajectoryMetrics::Add).
+  [[nodiscard]] bool AddPose(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O,
+                             uint32_t collisions);
   void AddScan(const Transform& T_W_S, std::span<const float> x_S, std::span<const float> y_S,
                std::span<const float> z_S);
   void NoteFinished(const std::string& reason);

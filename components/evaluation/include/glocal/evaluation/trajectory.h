@@ -23,8 +23,9 @@ struct TrajectorySample {
 
 class TrajectoryMetrics {
  public:
-  // Samples must come in time order (t never decreasing; asserted).
-  void Add(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O);
+  // Samples come in time order (t never decreasing). A sample older than the last one is
+  // rejected: false, and nothing changes.
+  bool Add(SimTime t, const Pose4Dof& true_W, const Pose4Dof& estimate_O);
 
   bool empty() const { return samples_.empty(); }
   size_t size() const { return samples_.size(); }
