@@ -61,6 +61,8 @@ void PathSearchConfig::Validate(ConfigErrors& e) const {
   at_least_one("linking_max_submaps", linking_max_submaps);
   at_least_one("linking_max_links", linking_max_links);
   at_least_one("goal_max_checks", goal_max_checks);
+  e.Check(std::isfinite(goal_check_spacing_m) && goal_check_spacing_m >= 0.0,
+          "goal_check_spacing_m", goal_check_spacing_m, "must be finite and >= 0");
   at_least_one("max_iterations", max_iterations);
 }
 
@@ -352,18 +354,31 @@ class PathSearch::Search {
       }
     }
     // Per goal, nearest points first: the first visible one is the cheapest edge to the goal.
+    // A point this close to one already found hidden is skipped: hidden points come in clumps
+    // (a wall corner hides the near end of a frontier), and trying only the nearest few once
+    // declared a frontier unreachable that its 6th to 30th nearest points showed to vertices on
+    // the way to it (maze, moderate drift, seed 1: the mission ended at 92 % coverage).
     std::sort(near.begin(), near.end());
+    const double spacing_sq = config_.goal_check_spacing_m * config_.goal_check_spacing_m;
+    std::vector<Eigen::Vector3d> hidden;
     for (size_t i = 0; i < near.size();) {
       const uint32_t goal = std::get<0>(near[i]);
-      int32_t checks = 0;
+      hidden.clear();
+      bool reached = false;
       for (; i < near.size() && std::get<0>(near[i]) == goal; ++i) {
-        if (checks == config_.goal_max_checks) continue;
-        ++checks;
+        if (reached || hidden.size() == static_cast<size_t>(config_.goal_max_checks)) continue;
         const Eigen::Vector3d& q_O = goals_[goal].points_O[std::get<2>(near[i])];
+        if (std::any_of(hidden.begin(), hidden.end(), [&](const Eigen::Vector3d& h) {
+              return (h - q_O).squaredNorm() < spacing_sq;
+            })) {
+          continue;
+        }
         ++stats_.view_checks;
         if (owner_.view_.Visible(p_O, q_O)) {
           Relax(1 + goal, g + std::get<1>(near[i]), from, q_O);
-          checks = config_.goal_max_checks;
+          reached = true;
+        } else {
+          hidden.push_back(q_O);
         }
       }
     }

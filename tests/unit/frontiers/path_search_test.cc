@@ -424,6 +424,47 @@ TEST(PathSearchTest, ClosestGoalsComeInOrderWithTheirTreeDistance) {
   EXPECT_EQ(left_search.FindClosestGoals(left.start, hidden, 5).failure, PathFailure::kNoPath);
 }
 
+// A frontier whose near end hides behind a wall corner: the 20 points nearest to every vertex
+// are hidden, one farther point within reach is visible (the maze seed-1 case, where only the
+// nearest four were tried and the mission ended with the frontier left).
+TEST(PathSearchTest, AGoalWhoseNearestPointsAreHiddenIsReachedThroughAFartherOne) {
+  Submaps submaps;
+  submaps.Add(1, Pose4Dof(Vector3d(0.5, 0.0, 0.0), 0.3),
+              {{0.0, 0.0, 1.0}, {1.0, 0.0, 1.0}, {2.0, 0.0, 1.0}}, {{0, 1}, {1, 2}});
+  const WallsView view({Wall({2.9, -0.6, 0.0}, {3.1, 0.6, 2.0})});
+  std::vector<Vector3d> frontier;
+  for (double y : {-0.4, -0.2, 0.0, 0.2, 0.4}) {
+    for (double z : {0.6, 0.8, 1.0, 1.2}) frontier.push_back({3.5, y, z});
+  }
+  const Vector3d seen(3.5, 1.5, 1.0);
+  frontier.push_back(seen);
+  const Vector3d start(0.0, 0.0, 1.0);
+  for (const Vector3d& v : {Vector3d(0, 0, 1), Vector3d(1, 0, 1), Vector3d(2, 0, 1)}) {
+    for (size_t i = 0; i + 1 < frontier.size(); ++i) {
+      ASSERT_FALSE(view.Visible(v, frontier[i]));
+      ASSERT_LT((frontier[i] - v).norm(), (seen - v).norm());
+    }
+  }
+  ASSERT_TRUE(view.Visible({2, 0, 1}, seen));
+
+  const PathSearch search(PathSearchConfig{}, SkeletonsIn(submaps.skeletons), submaps.poses,
+                          submaps.index, view);
+  const PathSearchResult found = search.FindPath(start, {3, frontier});
+  ASSERT_TRUE(found.ok()) << found.reason;
+  const std::vector<Vector3d> polyline = PolylineO(*found.path, submaps.poses);
+  EXPECT_NEAR((polyline.back() - seen).norm(), 0.0, 1e-9);
+  // From (1, 0, 1), 2.9 m from the seen point and the first vertex within reach of it.
+  EXPECT_NEAR(found.path->length_m, 1.0 + std::hypot(2.5, 1.5), 1e-9);
+
+  // Trying only the nearest four points, as before, finds none visible.
+  PathSearchConfig nearest_four;
+  nearest_four.goal_max_checks = 4;
+  nearest_four.goal_check_spacing_m = 0.0;
+  const PathSearch old(nearest_four, SkeletonsIn(submaps.skeletons), submaps.poses, submaps.index,
+                       view);
+  EXPECT_EQ(old.FindPath(start, {3, frontier}).failure, PathFailure::kNoPath);
+}
+
 TEST(PathSearchTest, UnreachableGoalFailsWithAReason) {
   const UShape u(/*right_arm=*/false);
   const PathSearch search(PathSearchConfig{}, SkeletonsIn(u.submaps.skeletons), u.submaps.poses,
@@ -538,11 +579,13 @@ TEST(PathSearchTest, ConfigValidationNamesFieldAndBound) {
   PathSearchConfig config;
   config.linking_max_distance_m = -3.0;
   config.goal_max_checks = 0;
+  config.goal_check_spacing_m = -0.5;
   const ConfigErrors errors = ValidateConfig(config, "path_search");
-  ASSERT_EQ(errors.errors().size(), 2u) << errors.ToString();
+  ASSERT_EQ(errors.errors().size(), 3u) << errors.ToString();
   EXPECT_EQ(errors.errors()[0].path, "path_search.linking_max_distance_m");
   EXPECT_EQ(errors.errors()[0].message, "-3: must be finite and > 0");
   EXPECT_EQ(errors.errors()[1].path, "path_search.goal_max_checks");
+  EXPECT_EQ(errors.errors()[2].path, "path_search.goal_check_spacing_m");
 }
 
 // --- Real skeletons: an L-shaped corridor seen by two submaps, one turned by 90 degrees.

@@ -139,8 +139,11 @@ struct PathSearchConfig {
   int32_t linking_max_submaps = 20;
   int32_t linking_max_links = 30;
   double goal_reach_distance_m = 3.0;
-  // Per expanded vertex and goal: how many of the goal's points (nearest first) are tried.
-  int32_t goal_max_checks = 4;
+  // Per expanded vertex and goal: how many of the goal's points within reach are tried for
+  // visibility, nearest first, skipping points closer than goal_check_spacing_m to one found
+  // hidden (so the tries spread over the goal instead of one hidden clump).
+  int32_t goal_max_checks = 16;
+  double goal_check_spacing_m = 0.5;
   // Expansions before the search gives up (the original's A* stopped at 6000 / 10000 on much
   // sparser graphs).
   int32_t max_iterations = 100000;
@@ -169,6 +172,8 @@ struct PathSearchConfig {
       "a goal is reached from a vertex that sees one of its points this close");
     v("goal_max_checks", goal_max_checks,
       "points of a goal checked for visibility per expanded vertex");
+    v("goal_check_spacing_m", goal_check_spacing_m,
+      "a goal point this close to one found hidden is not checked");
     v("max_iterations", max_iterations, "expansions before the search gives up");
     v("verify_skeleton_edges", verify_skeleton_edges,
       "also check skeleton edges in the global map when they are used");
