@@ -14,9 +14,9 @@ foreach(component ${GLOCAL_COMPONENTS})
   add_dependencies(glocal_processes process_${component})
 endforeach()
 
-# The launcher: process supervision, run folders, experiments, compose generation.
+# The launcher: process supervision, run folders, experiments, compose generation, replays.
 add_library(glocal_launcher glocal/supervisor.cc glocal/run.cc glocal/experiment.cc glocal/compose.cc
-                           glocal/plots.cc)
+                           glocal/plots.cc glocal/replay.cc)
 target_include_directories(glocal_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/glocal)
 target_link_libraries(glocal_launcher PUBLIC glocal_app_framework)
 # Plots need matplotlib: Debian's python3 has it (install_deps.sh), another python3 first in PATH

@@ -10,6 +10,7 @@
 #include "experiment.h"
 #include "glocal/app/component.h"
 #include "glocal/transport/shutdown.h"
+#include "replay.h"
 #include "run.h"
 
 namespace {
@@ -89,6 +90,21 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
 
+  glocal::launcher::ReplayRequest replay;
+  std::vector<double> replay_from;
+  auto* replay_cmd = cli.add_subcommand(
+      "replay-frontiers",
+      "rebuild the frontier service from a run folder's submaps and pose graph; print as JSON "
+      "its frontiers, which skeleton vertices reach each, and the closest-frontier answer");
+  replay_cmd->add_option("run", replay.run_dir, "run folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  replay_cmd
+      ->add_option("--from", replay_from,
+                   "start of the request, X Y Z in the odometry frame "
+                   "(default: the run's last estimate)")
+      ->expected(3);
+
   auto* list_cmd = cli.add_subcommand("components", "list the components this build can run");
 
   try {
@@ -127,6 +143,17 @@ int main(int argc, char** argv) {
     return glocal::launcher::RunExperiment(experiment, stop.get_token());
   }
   if (*compose_cmd) return Compose(compose_mission);
+  if (*replay_cmd) {
+    if (!replay_from.empty())
+      replay.from_O = Eigen::Vector3d(replay_from[0], replay_from[1], replay_from[2]);
+    auto report = glocal::launcher::ReplayFrontiers(replay);
+    if (!report.ok()) {
+      glocal::app::PrintError(report.reason());
+      return glocal::app::kExitFailed;
+    }
+    std::cout << report->dump(2) << "\n";
+    return glocal::app::kExitOk;
+  }
   if (*list_cmd) {
     for (const auto& spec : glocal::app::Components()) std::cout << spec.name << "\n";
     return glocal::app::kExitOk;

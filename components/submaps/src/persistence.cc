@@ -948,10 +948,18 @@ Status SubmapStore::WritePoseGraph(const PoseGraphState& state) {
 }
 
 Result<std::vector<voxel::Submap>> SubmapStore::LoadSubmaps() const {
+  return LoadStoredSubmaps(dir_);
+}
+
+Result<std::optional<PoseGraphState>> SubmapStore::LoadPoseGraph() const {
+  return LoadStoredPoseGraph(dir_);
+}
+
+Result<std::vector<voxel::Submap>> LoadStoredSubmaps(const std::filesystem::path& dir) {
   std::error_code ec;
   std::map<uint32_t, fs::path> files;
   std::vector<std::string> errors;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec)) {
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
     Result<std::optional<uint32_t>> id = ParseSubmapFileName(name);
     if (!id.ok()) {
@@ -960,7 +968,7 @@ Result<std::vector<voxel::Submap>> SubmapStore::LoadSubmaps() const {
       files.emplace(**id, entry.path());
     }
   }
-  if (ec) return Error{"cannot list the submap store " + dir_.string() + ": " + ec.message()};
+  if (ec) return Error{"cannot list the submap store " + dir.string() + ": " + ec.message()};
   std::sort(errors.begin(), errors.end());
   std::vector<voxel::Submap> submaps;
   submaps.reserve(files.size());
@@ -981,7 +989,7 @@ Result<std::vector<voxel::Submap>> SubmapStore::LoadSubmaps() const {
     }
   }
   if (!errors.empty()) {
-    std::string reason = "cannot load the submaps of " + dir_.string() + ": " +
+    std::string reason = "cannot load the submaps of " + dir.string() + ": " +
                          std::to_string(errors.size()) + " unusable file(s): ";
     for (size_t i = 0; i < errors.size(); ++i) reason += (i > 0 ? "; " : "") + errors[i];
     return Error{reason};
@@ -989,8 +997,8 @@ Result<std::vector<voxel::Submap>> SubmapStore::LoadSubmaps() const {
   return submaps;
 }
 
-Result<std::optional<PoseGraphState>> SubmapStore::LoadPoseGraph() const {
-  const fs::path path = dir_ / kPoseGraphFileName;
+Result<std::optional<PoseGraphState>> LoadStoredPoseGraph(const std::filesystem::path& dir) {
+  const fs::path path = dir / SubmapStore::kPoseGraphFileName;
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     if (ec) return Error{"cannot check " + path.string() + ": " + ec.message()};

@@ -440,15 +440,21 @@ std::map<uint32_t, Pose4Dof> PoseGraph::Estimates() const {
   return out;
 }
 
-std::map<uint32_t, Pose4Dof> PoseGraph::PosesInOdometry() const {
+std::map<uint32_t, Pose4Dof> PosesInOdometry(const PoseGraphState& state) {
   std::map<uint32_t, Pose4Dof> out;
-  if (nodes_.empty()) return out;
-  const auto& [last_id, last] = *nodes_.rbegin();
-  const Pose4Dof T_O_I = last.T_O_M_odometry * last.T_I_M.Inverse();
-  for (const auto& [id, node] : nodes_) out.emplace(id, T_O_I * node.T_I_M);
+  if (state.nodes.empty()) return out;
+  const auto last = std::max_element(
+      state.nodes.begin(), state.nodes.end(),
+      [](const PoseGraphState::Node& a, const PoseGraphState::Node& b) { return a.id < b.id; });
+  const Pose4Dof T_O_I = last->T_O_M_odometry * last->T_I_M.Inverse();
+  for (const PoseGraphState::Node& node : state.nodes) out.emplace(node.id, T_O_I * node.T_I_M);
   // Assigned rather than computed: the composition above is exact only up to rounding.
-  out[last_id] = last.T_O_M_odometry;
+  out[last->id] = last->T_O_M_odometry;
   return out;
+}
+
+std::map<uint32_t, Pose4Dof> PoseGraph::PosesInOdometry() const {
+  return submaps::PosesInOdometry(State());
 }
 
 PoseGraphState PoseGraph::State() const {

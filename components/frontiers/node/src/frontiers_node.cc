@@ -1,7 +1,6 @@
 #include "glocal/frontiers/node/frontiers_node.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -10,7 +9,6 @@
 #include <spdlog/spdlog.h>
 
 #include "glocal/common/fnv.h"
-#include "glocal/frontiers/path_service.h"
 #include "glocal/frontiers/submap_frontiers.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
@@ -26,24 +24,6 @@
 
 namespace glocal::frontiers {
 
-void FrontiersConfig::Validate(ConfigErrors& e) const {
-  e.Check(std::isfinite(update_period_s) && update_period_s > 0.0, "update_period_s",
-          update_period_s, "must be finite and > 0");
-  e.Check(esdf.conservative, "esdf.conservative", esdf.conservative,
-          "must be true: skeletons clear the conservative distance");
-  e.Check(path.verify_skeleton_edges || path.robot_radius_m <= skeleton.robot_radius_m,
-          "path.robot_radius_m", path.robot_radius_m,
-          "must not exceed skeleton.robot_radius_m (" + std::to_string(skeleton.robot_radius_m) +
-              "), the radius the skeletons' edges clear, unless path.verify_skeleton_edges");
-  // The most a segment check asks of a voxel: the radius, half the sampling spacing (at most a
-  // quarter voxel) and half the voxel diagonal; the ESDF never stores more than its clamp.
-  const voxel::Grid grid(tracker.layer);
-  const double needed = path.robot_radius_m + 0.25 * grid.voxel_size() + voxel::HalfDiagonal(grid);
-  e.Check(needed < esdf.max_distance_m, "esdf.max_distance_m", esdf.max_distance_m,
-          "must exceed path.robot_radius_m plus a quarter voxel plus half a voxel diagonal (" +
-              std::to_string(needed) + " m): the clearance segments are checked against");
-}
-
 namespace {
 
 namespace mapping = glocal_msgs::mapping;
@@ -53,10 +33,6 @@ using RequestType = glocal_msgs::frontiers::GlobalPathRequestPubSubType;
 using ResponseType = glocal_msgs::frontiers::GlobalPathResponsePubSubType;
 
 constexpr uint32_t kWindowMapId = 0;
-
-double Ms(std::chrono::steady_clock::duration d) {
-  return std::chrono::duration<double, std::milli>(d).count();
-}
 
 // What the sliding window has observed, from its mirrored TSDF.
 class WindowView final : public ObservedView {
@@ -103,8 +79,7 @@ class FrontiersNode final : public transport::Node {
   FrontiersNode(const FrontiersConfig& config, Endpoints e)
       : config_(config),
         e_(std::move(e)),
-        tracker_(config.tracker),
-        esdf_(config.esdf),
+        service_(config),
         window_(config.tracker.layer, kWindowMapId) {}
 
   Status Step(const transport::Tick& tick) override {
@@ -116,25 +91,15 @@ class FrontiersNode final : public transport::Node {
   }
 
   nlohmann::json Summary() const override {
-    nlohmann::json paths = paths_;
-    paths["search_ms"] = path_ms_;
-    paths["max_search_ms"] = max_path_ms_;
-    return {{"submaps", tracker_.submaps().size()},
-            {"assembler", e_.submaps->stats().ToJson()},
-            {"submap_blocks_overwritten", e_.submaps->overwritten()},
-            {"window_blocks_overwritten", overwritten_},
-            {"updates", updates_},
-            {"published", published_},
-            {"frontiers_hash", frontiers_hash_},
-            {"last_set", LastSet()},
-            {"paths", paths},
-            {"candidates_ms", candidates_ms_},
-            {"esdf_ms", esdf_ms_},
-            {"skeleton_ms", skeleton_ms_},
-            {"update_ms", update_ms_},
-            {"skeleton_vertices", skeleton_vertices_},
-            {"skeleton_edges", skeleton_edges_},
-            {"clearance_bytes", clearance_bytes_}};
+    nlohmann::json summary = service_.stats().ToJson();
+    summary["submaps"] = service_.tracker().submaps().size();
+    summary["assembler"] = e_.submaps->stats().ToJson();
+    summary["submap_blocks_overwritten"] = e_.submaps->overwritten();
+    summary["window_blocks_overwritten"] = overwritten_;
+    summary["published"] = published_;
+    summary["frontiers_hash"] = frontiers_hash_;
+    summary["last_set"] = LastSet();
+    return summary;
   }
 
  private:
@@ -149,64 +114,53 @@ class FrontiersNode final : public transport::Node {
       if (Status s = window_.Apply(*b); !s.ok()) spdlog::warn("frontiers: window: {}", s.reason());
     }
     for (const auto& m : e_.poses->TakeBefore(tick.time)) {
-      tracker_.SetPoses(transport::PosesFromWire(*m));
+      service_.SetPoses(transport::PosesFromWire(*m));
       pose_version_ = m->version();
     }
-    for (voxel::Submap& s : e_.submaps->Take(tick.time)) AddSubmap(s);
+    for (voxel::Submap& s : e_.submaps->Take(tick.time)) {
+      if (Status st = service_.AddSubmap(s); !st.ok())
+        spdlog::warn("frontiers: submap {} not added: {}", s.id, st.reason());
+    }
 
     if (!now && tick.time < next_update_) return Status::Ok();
     next_update_ = tick.time + SimTime::FromSeconds(config_.update_period_s);
-    const auto t0 = std::chrono::steady_clock::now();
     const WindowView window(window_.tsdf());
     const float free_distance = static_cast<float>(config_.tracker.candidates.free_distance_m);
     const std::vector<voxel::VoxelIndex> window_candidates =
         CandidatesOf(window_.tsdf(), [free_distance](const voxel::wire::TsdfWireVoxel& v) {
           return v.observed() && v.distance_m > free_distance;
         });
-    set_ = tracker_.Update(&window, window_candidates);
-    update_ms_ += Ms(std::chrono::steady_clock::now() - t0);
-    ++updates_;
-    return Publish(*set_, tick.time);
+    return Publish(service_.Update(&window, window_candidates), tick.time);
   }
 
   nlohmann::json LastSet() const {
-    if (!set_) return nlohmann::json::object();
-    return {{"clusters", set_->clusters.size()},
-            {"candidates", set_->candidates},
-            {"window_candidates", set_->window_candidates},
-            {"active", set_->active},
-            {"small_clusters", set_->small_clusters},
-            {"explored", set_->explored()},
+    const FrontierSet* set = service_.set();
+    if (set == nullptr) return nlohmann::json::object();
+    return {{"clusters", set->clusters.size()},
+            {"candidates", set->candidates},
+            {"window_candidates", set->window_candidates},
+            {"active", set->active},
+            {"small_clusters", set->small_clusters},
+            {"explored", set->explored()},
             {"pose_version", pose_version_}};
   }
 
   // Answers the requests with the newest set and the current submaps, stamped `now`.
   Status AnswerRequests(const std::vector<transport::Subscriber<RequestType>::Ptr>& requests,
                         SimTime now) {
-    if (requests.empty()) return Status::Ok();
-    const std::map<uint32_t, Pose4Dof> poses = tracker_.placed_poses();
-    const SubmapsView view(clearances_, poses, tracker_.spatial_index(),
-                           voxel::Grid(config_.tracker.layer));
-    const PathSearch search(config_.path, SkeletonsIn(skeletons_), poses, tracker_.spatial_index(),
-                            view);
     for (const auto& r : requests) {
       PathRequest request{.start_O = FromWire(r->start_O()),
                           .to_closest_frontier = r->to_closest_frontier(),
                           .goal_O = FromWire(r->goal_O()),
                           .avoid_O = {}};
       for (const auto& a : r->avoid_O()) request.avoid_O.push_back(FromWire(a));
-      const auto t0 = std::chrono::steady_clock::now();
-      const PathAnswer answer = AnswerPathRequest(
-          request, set_ ? &*set_ : nullptr, tracker_.submaps().size(), search, config_.choice);
-      const double ms = Ms(std::chrono::steady_clock::now() - t0);
-      path_ms_ += ms;
-      max_path_ms_ = std::max(max_path_ms_, ms);
-      paths_[StatusName(answer.status)] = paths_.value(StatusName(answer.status), 0) + 1;
+      const PathAnswer answer = service_.Answer(request);
       if (answer.status != PathStatus::kFound) {
         spdlog::info("frontiers: path request {} from ({:.2f}, {:.2f}, {:.2f}): {}",
                      r->request_id(), request.start_O.x(), request.start_O.y(), request.start_O.z(),
                      answer.reason);
-        for (const FrontierCluster& c : set_ ? set_->clusters : std::vector<FrontierCluster>{}) {
+        const FrontierSet* set = service_.set();
+        for (const FrontierCluster& c : set ? set->clusters : std::vector<FrontierCluster>{}) {
           spdlog::info("frontiers:   a frontier of {} voxels at ({:.2f}, {:.2f}, {:.2f})",
                        c.points_O.size(), c.centroid_O.x(), c.centroid_O.y(), c.centroid_O.z());
         }
@@ -232,52 +186,13 @@ class FrontiersNode final : public transport::Node {
     return Status::Ok();
   }
 
-  static const char* StatusName(PathStatus status) {
-    switch (status) {
-      case PathStatus::kFound:
-        return "found";
-      case PathStatus::kNoFrontierLeft:
-        return "no_frontier_left";
-      case PathStatus::kUnreachable:
-        return "unreachable";
-      case PathStatus::kNoStart:
-        return "no_start";
-      case PathStatus::kRejected:
-        return "rejected";
-    }
-    return "unknown";
-  }
-
-  void AddSubmap(const voxel::Submap& s) {
-    auto t0 = std::chrono::steady_clock::now();
-    SubmapFrontiers frontiers = ComputeSubmapFrontiers(s, config_.tracker.candidates);
-    candidates_ms_ += Ms(std::chrono::steady_clock::now() - t0);
-    t0 = std::chrono::steady_clock::now();
-    voxel::EsdfLayer esdf(s.tsdf.config());
-    esdf_.Update(s.tsdf, esdf);
-    esdf_ms_ += Ms(std::chrono::steady_clock::now() - t0);
-    t0 = std::chrono::steady_clock::now();
-    SkeletonGraph skeleton = BuildSkeleton(esdf, config_.skeleton);
-    skeleton_ms_ += Ms(std::chrono::steady_clock::now() - t0);
-    skeleton_vertices_ += skeleton.num_vertices();
-    skeleton_edges_ += skeleton.num_edges();
-    if (Status st = tracker_.AddSubmap(std::move(frontiers)); !st.ok()) {
-      spdlog::warn("frontiers: submap {} not added: {}", s.id, st.reason());
-      return;
-    }
-    skeletons_.emplace(s.id, std::move(skeleton));
-    const SubmapClearance& clearance =
-        clearances_.emplace(s.id, SubmapClearance(esdf)).first->second;
-    clearance_bytes_ += clearance.MemoryBytes();
-  }
-
   Status Publish(const FrontierSet& set, SimTime stamp) {
     glocal_msgs::frontiers::FrontierSet m;
     m.header().stamp(transport::ToWire(stamp));
     m.header().frame(glocal_msgs::common::FRAME_ODOMETRY);
     m.header().seq(published_);
     m.submap_poses_version(pose_version_);
-    const std::map<uint32_t, Pose4Dof> placed = tracker_.placed_poses();
+    const std::map<uint32_t, Pose4Dof> placed = service_.tracker().placed_poses();
     Fnv1a hash;
     for (size_t i = 0; i < set.clusters.size(); ++i) {
       const FrontierCluster& c = set.clusters[i];
@@ -308,20 +223,12 @@ class FrontiersNode final : public transport::Node {
 
   FrontiersConfig config_;
   Endpoints e_;
-  FrontierTracker tracker_;
-  voxel::EsdfIntegrator esdf_;
+  FrontierService service_;
   voxel::wire::MapMirror window_;
-  std::map<uint32_t, SkeletonGraph> skeletons_;
-  std::map<uint32_t, SubmapClearance> clearances_;
-  std::optional<FrontierSet> set_;                   // the newest, as published
-  nlohmann::json paths_ = nlohmann::json::object();  // answers by status
-  uint64_t responses_ = 0, clearance_bytes_ = 0;
-  double path_ms_ = 0.0, max_path_ms_ = 0.0;
+  uint64_t responses_ = 0;
   SimTime next_update_;
   uint64_t pose_version_ = 0;
-  uint64_t updates_ = 0, published_ = 0, overwritten_ = 0, frontiers_hash_ = 0;
-  uint64_t skeleton_vertices_ = 0, skeleton_edges_ = 0;
-  double candidates_ms_ = 0.0, esdf_ms_ = 0.0, skeleton_ms_ = 0.0, update_ms_ = 0.0;
+  uint64_t published_ = 0, overwritten_ = 0, frontiers_hash_ = 0;
 };
 
 }  // namespace

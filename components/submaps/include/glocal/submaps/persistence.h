@@ -152,10 +152,8 @@ class SubmapStore {
   // Replaces the stored pose graph; durable when it returns Ok.
   Status WritePoseGraph(const PoseGraphState& state);
 
-  // Every stored submap, in id order. Fails if any submap file is unreadable or invalid; the
-  // reason lists every such file and what is wrong with it.
+  // LoadStoredSubmaps(dir()), LoadStoredPoseGraph(dir()).
   Result<std::vector<voxel::Submap>> LoadSubmaps() const;
-  // The stored pose graph; nullopt if none was written yet.
   Result<std::optional<PoseGraphState>> LoadPoseGraph() const;
 
  private:
@@ -165,5 +163,13 @@ class SubmapStore {
   int lock_fd_ = -1;
   std::vector<std::string> removed_temporaries_;
 };
+
+// Reading a store needs no SubmapStore: the loaders never read temporaries, so they can read the
+// directory of a live writer (what was durable when each file was read), or of a finished run.
+// Every stored submap, in id order. Fails if any submap file is unreadable or invalid; the
+// reason lists every such file and what is wrong with it.
+Result<std::vector<voxel::Submap>> LoadStoredSubmaps(const std::filesystem::path& dir);
+// The stored pose graph; nullopt if none was written yet.
+Result<std::optional<PoseGraphState>> LoadStoredPoseGraph(const std::filesystem::path& dir);
 
 }  // namespace glocal::submaps

@@ -244,8 +244,7 @@ class PoseGraph {
 
   // T_I_M of every node, by id.
   std::map<uint32_t, Pose4Dof> Estimates() const;
-  // Robocentric write-back (reference §3.4): T_O_Mi = T_O_last * T_I_last^-1 * T_I_Mi, so the
-  // newest submap keeps its odometry pose exactly and the current odometry never jumps.
+  // Robocentric write-back: PosesInOdometry(State()).
   std::map<uint32_t, Pose4Dof> PosesInOdometry() const;
 
   PoseGraphState State() const;

@@ -6,6 +6,7 @@
 // edges are not part of it because they are rebuilt from the submaps themselves.
 
 #include <cstdint>
+#include <map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,5 +55,10 @@ struct PoseGraphState {
   // to submaps when those arrive (arrival order). Not part of the PoseGraph itself.
   std::vector<LoopClosureInput> waiting_closures;
 };
+
+// The nodes' poses in the odometry frame, robocentric (reference §3.4):
+// T_O_Mi = T_O_last * T_I_last^-1 * T_I_Mi, so the newest submap keeps its odometry pose exactly
+// and the current odometry never jumps. Empty for a graph without nodes.
+std::map<uint32_t, Pose4Dof> PosesInOdometry(const PoseGraphState& state);
 
 }  // namespace glocal::submaps
