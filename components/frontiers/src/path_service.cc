@@ -214,6 +214,11 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
   for (const Eigen::Vector3d& a : request.avoid_O) {
     if (!a.allFinite()) return Rejected("a point to avoid is not finite");
   }
+  for (const Eigen::Vector3d& x : request.exclude_O) {
+    if (!x.allFinite()) return Rejected("a frontier point to exclude is not finite");
+  }
+  if (!std::isfinite(request.exclude_radius_m) || request.exclude_radius_m < 0.0)
+    return Rejected("the exclusion radius is not finite and >= 0");
   if (!request.to_closest_frontier) {
     if (!request.goal_O.allFinite()) return Rejected("the goal is not finite");
     const GoalRegion goal{.id = 0, .points_O = std::span(&request.goal_O, 1)};
@@ -238,10 +243,28 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
     answer.reason = "no frontier left: explored";
     return answer;
   }
+  const double radius_sq = request.exclude_radius_m * request.exclude_radius_m;
+  const auto excluded = [&](const FrontierCluster& c) {
+    return std::any_of(request.exclude_O.begin(), request.exclude_O.end(),
+                       [&](const Eigen::Vector3d& x) {
+                         return std::any_of(c.points_O.begin(), c.points_O.end(),
+                                            [&](const Eigen::Vector3d& p) {
+                                              return (p - x).squaredNorm() <= radius_sq;
+                                            });
+                       });
+  };
   std::vector<GoalRegion> goals;
   goals.reserve(frontiers->clusters.size());
   for (size_t i = 0; i < frontiers->clusters.size(); ++i) {
+    if (excluded(frontiers->clusters[i])) continue;
     goals.push_back({.id = static_cast<uint32_t>(i), .points_O = frontiers->clusters[i].points_O});
+  }
+  if (goals.empty()) {
+    PathAnswer answer;
+    answer.status = PathStatus::kUnreachable;
+    answer.reason = "every frontier left (" + std::to_string(frontiers->clusters.size()) +
+                    ") is excluded: path execution gave up on each";
+    return answer;
   }
   // The closest frontier is a tour of one.
   const size_t stops = choice.ordering == "tour" ? static_cast<size_t>(choice.tour_clusters) : 1;

@@ -1,6 +1,7 @@
 #include "glocal/planning/explorer.h"
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <iomanip>
 #include <numbers>
@@ -35,6 +36,15 @@ std::vector<PathWaypoint> FlownPart(std::vector<PathWaypoint> waypoints) {
   return waypoints;
 }
 
+// Where the poses put an anchored point; none if its submap has no pose.
+std::optional<Eigen::Vector3d> Resolve(const PathWaypoint& w,
+                                       const std::map<uint32_t, Pose4Dof>& poses) {
+  if (!w.submap_id) return w.p;
+  const auto pose = poses.find(*w.submap_id);
+  if (pose == poses.end()) return std::nullopt;
+  return pose->second * w.p;
+}
+
 }  // namespace
 
 void ExplorerConfig::Validate(ConfigErrors& e) const {
@@ -63,6 +73,8 @@ void ExplorerConfig::Validate(ConfigErrors& e) const {
   positive("trajectory_spacing_m", trajectory_spacing_m);
   e.Check(max_unreachable >= 1, "max_unreachable", max_unreachable, "must be >= 1");
   e.Check(max_avoided >= 0, "max_avoided", max_avoided, "must be >= 0");
+  e.Check(max_goal_failures >= 0, "max_goal_failures", max_goal_failures, "must be >= 0");
+  non_negative("exclude_radius_m", exclude_radius_m);
   non_negative("guard_radius_m", guard_radius_m);
   e.Check(std::isfinite(view_margin_deg) && view_margin_deg >= 0.0 &&
               view_margin_deg < lidar.vertical_fov_deg / 2.0,
@@ -251,6 +263,14 @@ ExplorerOutput Explorer::Request(const ExplorerInput& input, const std::string& 
   ExplorerOutput out = Hold(input.T_O_B, "asking for the closest frontier: " + why);
   out.request_id = awaited_id_;
   out.avoid_O = avoid_O_;
+  if (config_.max_goal_failures > 0) {
+    for (const FailedGoal& f : failed_goals_) {
+      if (f.failures < config_.max_goal_failures) continue;
+      if (const std::optional<Eigen::Vector3d> p = Resolve(f.goal, PosesOf(input)))
+        out.exclude_O.push_back(*p);
+    }
+    out.exclude_radius_m = config_.exclude_radius_m;
+  }
   return out;
 }
 
@@ -359,6 +379,7 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
         ++stats_.paths_found;
         unreachable_in_a_row_ = 0;
         no_start_in_a_row_ = 0;
+        goal_ = a.waypoints.empty() ? std::nullopt : std::optional(a.waypoints.back());
         follower_.emplace(config_.follower, FlownPart(a.waypoints));
         state_ = ExplorerState::kGlobal;
         return Hold(input.T_O_B, "global: path found");
@@ -405,6 +426,23 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
   }
   target_.reset();
   return Hold(input.T_O_B, "awaiting a path");
+}
+
+void Explorer::GiveUp(const ExplorerInput& input) {
+  ++stats_.goals_given_up;
+  if (!goal_ || config_.max_goal_failures == 0) return;
+  const std::map<uint32_t, Pose4Dof>& poses = PosesOf(input);
+  const std::optional<Eigen::Vector3d> p = Resolve(*goal_, poses);
+  if (!p) return;
+  auto same = std::find_if(failed_goals_.begin(), failed_goals_.end(), [&](const FailedGoal& f) {
+    const std::optional<Eigen::Vector3d> q = Resolve(f.goal, poses);
+    return q && (*q - *p).norm() <= config_.exclude_radius_m;
+  });
+  if (same == failed_goals_.end()) {
+    failed_goals_.push_back({*goal_, 0});
+    same = std::prev(failed_goals_.end());
+  }
+  if (++same->failures == config_.max_goal_failures) ++stats_.frontiers_excluded;
 }
 
 void Explorer::Avoid(const Eigen::Vector3d& p_O) {
@@ -458,6 +496,7 @@ ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map)
         ++stats_.replans;
         return Request(input, d.reason);
       }
+      if (state_ == ExplorerState::kGlobal) GiveUp(input);
       replans_ = 0;
       ResetLocal(input.T_O_B);
       return Hold(input.T_O_B, "local: " + d.reason);

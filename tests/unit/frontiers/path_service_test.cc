@@ -261,6 +261,33 @@ TEST(AnswerPathRequest, ClosestReachableFrontierWithItsIndex) {
   EXPECT_NEAR(answer.path.length_m, 3.0, 1e-9);
 }
 
+TEST(AnswerPathRequest, ExcludedFrontiersAreSkippedAndAllExcludedIsNotExplored) {
+  const LineSubmap line;
+  FrontierSet set;
+  set.clusters.push_back(Cluster({{9.5, 1.5, 1.5}, {9.5, 2.0, 1.5}}));
+  set.clusters.push_back(Cluster({{3.2, 1.5, 1.5}}));
+  // A point 1 m from the near frontier's voxel excludes it at 1 m, not at 0.9 m.
+  PathRequest request{.start_O = {0.2, 1.5, 1.5}};
+  request.exclude_O = {{3.2, 2.5, 1.5}};
+  request.exclude_radius_m = 0.9;
+  EXPECT_EQ(AnswerPathRequest(request, &set, 1, line.search).frontier_id, 1u);
+  request.exclude_radius_m = 1.0;
+  PathAnswer answer = AnswerPathRequest(request, &set, 1, line.search);
+  ASSERT_EQ(answer.status, PathStatus::kFound) << answer.reason;
+  EXPECT_EQ(answer.frontier_id, 0u);  // the index in the set, not among the ones left
+  // Both excluded: unreachable, so the mission does not end as complete.
+  request.exclude_O.push_back({9.5, 2.0, 1.0});
+  answer = AnswerPathRequest(request, &set, 1, line.search);
+  EXPECT_EQ(answer.status, PathStatus::kUnreachable);
+  EXPECT_EQ(answer.reason, "every frontier left (2) is excluded: path execution gave up on each");
+  // Bad exclusions are rejected.
+  request.exclude_O = {{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}};
+  EXPECT_EQ(AnswerPathRequest(request, &set, 1, line.search).status, PathStatus::kRejected);
+  request.exclude_O.clear();
+  request.exclude_radius_m = -1.0;
+  EXPECT_EQ(AnswerPathRequest(request, &set, 1, line.search).status, PathStatus::kRejected);
+}
+
 TEST(AnswerPathRequest, APointGoal) {
   const LineSubmap line;
   PathRequest request;

@@ -182,6 +182,59 @@ TEST(Explorer, NoPathWithAvoidedWaypointsDropsThemAndDoesNotEndTheMission) {
   EXPECT_EQ(run.explorer.state(), ExplorerState::kFinished);
 }
 
+// The maze seed-1 loop: every path to the frontier runs into a wall the window sees (the
+// frontier lies beyond a submap placed metres off). After max_goal_failures given-up paths to
+// it, requests exclude it.
+TEST(Explorer, AFrontierWhosePathsAreGivenUpIsExcludedFromLaterRequests) {
+  test::FakeMap map = ObservedHall();
+  map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
+  Flight run;
+  run.poses[5] = Pose4Dof(Vector3d(1.0, 0.0, 0.0), 0.0);
+  const ExplorerConfig config;
+  // Anchored to submap 5: the blocked vertex at (4.2, 0, 0) and the goal at (4.2, 1, 0) in O.
+  const std::vector<PathWaypoint> blocked = {{5, Vector3d(3.2, 0.0, 0.0)},
+                                             {5, Vector3d(3.2, 1.0, 0.0)}};
+  ExplorerOutput out;
+  for (int k = 0; k < 400 && !out.request_id; ++k) out = run.Step(map);
+  for (int given_up = 0; given_up < config.max_goal_failures; ++given_up) {
+    ASSERT_TRUE(out.request_id.has_value()) << "give-up " << given_up;
+    EXPECT_TRUE(out.exclude_O.empty()) << "give-up " << given_up;
+    // The first answer and every replan lead to the same blocked path.
+    for (int replan = 0; replan <= config.max_replans; ++replan) {
+      run.Step(map, {Answer(*out.request_id, PathAnswer::Status::kFound, blocked)});
+      ASSERT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+      out = run.Step(map);
+      if (replan < config.max_replans) {
+        ASSERT_TRUE(out.request_id.has_value()) << replan;
+      }
+    }
+    EXPECT_EQ(run.explorer.state(), ExplorerState::kLocal) << out.reason;
+    EXPECT_EQ(run.explorer.stats().goals_given_up, static_cast<uint64_t>(given_up + 1));
+    out = {};
+    for (int k = 0; k < 400 && !out.request_id; ++k) out = run.Step(map);
+  }
+  ASSERT_TRUE(out.request_id.has_value());
+  EXPECT_EQ(run.explorer.stats().frontiers_excluded, 1u);
+  ASSERT_EQ(out.exclude_O.size(), 1u);
+  EXPECT_NEAR((out.exclude_O[0] - Vector3d(4.2, 1.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(out.exclude_radius_m, config.exclude_radius_m);
+  // The excluded goal follows its submap.
+  run.poses[5] = Pose4Dof(Vector3d(1.5, 0.0, 0.0), 0.0);
+  run.Step(map, {Answer(*out.request_id, PathAnswer::Status::kUnreachable)});
+  out = {};
+  for (int k = 0; k < 400 && !out.request_id; ++k) out = run.Step(map);
+  ASSERT_TRUE(out.request_id.has_value());
+  ASSERT_EQ(out.exclude_O.size(), 1u);
+  EXPECT_NEAR((out.exclude_O[0] - Vector3d(4.7, 1.0, 0.0)).norm(), 0.0, 1e-12);
+
+  // Without exclusions (0), the same give-ups never exclude it.
+  ExplorerConfig never;
+  never.max_goal_failures = 0;
+  ASSERT_TRUE(ValidateConfig(never).ok());
+  never.exclude_radius_m = -1.0;
+  EXPECT_FALSE(ValidateConfig(never).ok());
+}
+
 TEST(Explorer, AnUnansweredRequestIsSentAgain) {
   const test::FakeMap map = ObservedHall();
   Flight run;

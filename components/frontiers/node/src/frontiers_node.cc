@@ -152,8 +152,11 @@ class FrontiersNode final : public transport::Node {
       PathRequest request{.start_O = FromWire(r->start_O()),
                           .to_closest_frontier = r->to_closest_frontier(),
                           .goal_O = FromWire(r->goal_O()),
-                          .avoid_O = {}};
+                          .avoid_O = {},
+                          .exclude_O = {},
+                          .exclude_radius_m = r->exclude_radius_m()};
       for (const auto& a : r->avoid_O()) request.avoid_O.push_back(FromWire(a));
+      for (const auto& x : r->exclude_O()) request.exclude_O.push_back(FromWire(x));
       const PathAnswer answer = service_.Answer(request);
       if (answer.status != PathStatus::kFound) {
         spdlog::info("frontiers: path request {} from ({:.2f}, {:.2f}, {:.2f}): {}",

@@ -190,6 +190,14 @@ class ExploreNode final : public transport::Node {
         w.z(a.z());
         r.avoid_O().push_back(w);
       }
+      for (const Eigen::Vector3d& x : out.exclude_O) {
+        glocal_msgs::common::Vector3 w;
+        w.x(x.x());
+        w.y(x.y());
+        w.z(x.z());
+        r.exclude_O().push_back(w);
+      }
+      r.exclude_radius_m(out.exclude_radius_m);
       if (Status s = e_.requests->Write(r); !s.ok()) return s;
     }
     msg::Command command;
@@ -246,6 +254,8 @@ class ExploreNode final : public transport::Node {
             {"blind_paths", s.blind_paths},
             {"avoided", s.avoided},
             {"avoid_resets", s.avoid_resets},
+            {"goals_given_up", s.goals_given_up},
+            {"frontiers_excluded", s.frontiers_excluded},
             {"gain_evaluations", s.gain_evaluations},
             {"samples_drawn", l.samples_drawn},
             {"samples_accepted", l.samples_accepted},

@@ -108,6 +108,11 @@ struct PathRequest {
   // Waypoints path execution found blocked: the search avoids the vertices near them
   // (PathSearchConfig::avoid_radius_m).
   std::vector<Eigen::Vector3d> avoid_O = {};
+  // Frontiers path execution gave up on (e.g. one that a drifted submap's free space made up,
+  // behind a wall): a closest-frontier request skips every cluster with a point within
+  // exclude_radius_m of one of these.
+  std::vector<Eigen::Vector3d> exclude_O = {};
+  double exclude_radius_m = 0.0;
 };
 
 // kNoStart: no skeleton vertex near the start (nothing is known about the frontiers' reach).
@@ -149,7 +154,8 @@ size_t FirstOfShortestTour(std::span<const double> from_start,
 // Answers a request with the newest frontier set (`frontiers` null: none computed yet) and the
 // search over the current submaps. "No frontier left" is said only for a set that was checked
 // with at least one submap placed (`submaps` > 0) and that had candidates to check
-// (FrontierSet::explored); a non-finite position is rejected.
+// (FrontierSet::explored); a set whose every cluster the request excludes is unreachable, not
+// explored. A non-finite position or a negative radius is rejected.
 PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* frontiers,
                              size_t submaps, const PathSearch& search,
                              const FrontierChoiceConfig& choice = {});

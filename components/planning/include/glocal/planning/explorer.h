@@ -23,7 +23,9 @@
 //             start one), after backtracking and local planning between them: what is left
 //             cannot be reached at the robot's radius (complete() tells the two apart). Hold.
 //             An answer to a request that avoided blocked waypoints does not count: it drops
-//             them instead, since they may be what cut the way.
+//             them instead, since they may be what cut the way. Frontiers that global paths
+//             were given up on max_goal_failures times are excluded from the requests, so the
+//             end comes with them unreached (not complete()).
 //
 // A collision guard runs every step (>= 10 Hz at the 0.1 s control step): if the window sees an
 // obstacle on the line to the current target, the robot stops at the safest nearby point and
@@ -97,6 +99,16 @@ struct ExplorerConfig {
   // drew the same blocked path again and again (tunnels, seed 2, moderate drift: 474 replans
   // between 1000 s and 1860 s at 92.2 % coverage).
   int32_t max_avoided = 64;
+  // A frontier whose global paths were given up this many times (blocked max_replans + 1 times
+  // in a row, or blind) is excluded from every later request: the frontier service skips each
+  // frontier with a voxel within exclude_radius_m of the goal point of those paths (anchored to
+  // its submap, so it follows corrections), as FUEL drops frontiers it fails to reach. 0: never.
+  // A submap that the pose graph leaves metres off shows free space where there is rock, and
+  // the unknown space beyond it is a frontier no path reaches (maze, moderate drift, seed 1:
+  // submaps 41 and 42, 3 m and 9 degrees off, held the last frontier; the robot tried it from
+  // 1000 s until the 1800 s limit at 96.9 % coverage).
+  int32_t max_goal_failures = 3;
+  double exclude_radius_m = 1.5;
   // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
   // 0.8 m): at most the follower's squeeze radius, the smallest any flight is planned with.
   double guard_radius_m = 0.6;
@@ -147,6 +159,10 @@ struct ExplorerConfig {
       "path answers in a row without a reachable frontier before exploration ends");
     v("max_avoided", max_avoided,
       "blocked waypoints requests ask the path search to avoid (the newest kept)");
+    v("max_goal_failures", max_goal_failures,
+      "global paths to a frontier given up before requests exclude it (0: never)");
+    v("exclude_radius_m", exclude_radius_m,
+      "an excluded frontier is every one with a voxel this close to a given-up goal");
     v("guard_radius_m", guard_radius_m, "radius of the collision guard's line check");
     v("view_margin_deg", view_margin_deg,
       "path following keeps the line of flight this far inside the lidar's vertical band");
@@ -185,6 +201,9 @@ struct ExplorerOutput {
   // avoiding the skeleton vertices near these points (waypoints found blocked, in O).
   std::optional<uint64_t> request_id;
   std::vector<Eigen::Vector3d> avoid_O = {};
+  // ... and skipping the frontiers with a voxel within exclude_radius_m of these (in O).
+  std::vector<Eigen::Vector3d> exclude_O = {};
+  double exclude_radius_m = 0.0;
   ExplorerState state = ExplorerState::kLocal;
   std::string reason;  // what it is doing, for the status message and the log
 };
@@ -204,6 +223,8 @@ struct ExplorerStats {
   uint64_t blind_paths = 0;       // paths given up: steeper than the lidar sees, not observed
   uint64_t avoided = 0;           // blocked waypoints added to the requests' avoid list
   uint64_t avoid_resets = 0;      // avoid lists dropped: the request found no path with them
+  uint64_t goals_given_up = 0;    // global paths given up (blocked after replans, or blind)
+  uint64_t frontiers_excluded = 0;  // goals given up max_goal_failures times
   uint64_t gain_evaluations = 0;
 };
 
@@ -235,6 +256,8 @@ class Explorer {
   void Count(const FollowDecision& d);
   // Adds a blocked waypoint to the points requests ask to avoid.
   void Avoid(const Eigen::Vector3d& p_O);
+  // Counts a failure against the goal of the path given up (goal_).
+  void GiveUp(const ExplorerInput& input);
   void ResetLocal(const Pose4Dof& T_O_B);
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
   ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
@@ -283,6 +306,12 @@ class Explorer {
   bool complete_ = false;
   std::vector<Eigen::Vector3d> trajectory_O_;
   std::vector<Eigen::Vector3d> avoid_O_;  // blocked waypoints, oldest first
+  std::optional<PathWaypoint> goal_;      // the frontier point the global path leads to
+  struct FailedGoal {
+    PathWaypoint goal;
+    int32_t failures = 0;
+  };
+  std::vector<FailedGoal> failed_goals_;  // in the order of their first failure
   ExplorerStats stats_;
 };
 
