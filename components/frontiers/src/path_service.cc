@@ -245,13 +245,12 @@ PathAnswer AnswerPathRequest(const PathRequest& request, const FrontierSet* fron
   }
   const double radius_sq = request.exclude_radius_m * request.exclude_radius_m;
   const auto excluded = [&](const FrontierCluster& c) {
-    return std::any_of(request.exclude_O.begin(), request.exclude_O.end(),
-                       [&](const Eigen::Vector3d& x) {
-                         return std::any_of(c.points_O.begin(), c.points_O.end(),
-                                            [&](const Eigen::Vector3d& p) {
-                                              return (p - x).squaredNorm() <= radius_sq;
-                                            });
-                       });
+    return std::any_of(
+        request.exclude_O.begin(), request.exclude_O.end(), [&](const Eigen::Vector3d& x) {
+          return std::any_of(c.points_O.begin(), c.points_O.end(), [&](const Eigen::Vector3d& p) {
+            return (p - x).squaredNorm() <= radius_sq;
+          });
+        });
   };
   std::vector<GoalRegion> goals;
   goals.reserve(frontiers->clusters.size());

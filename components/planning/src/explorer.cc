@@ -1,9 +1,9 @@
 #include "glocal/planning/explorer.h"
 
 #include <algorithm>
-#include <iterator>
 #include <cmath>
 #include <iomanip>
+#include <iterator>
 #include <numbers>
 #include <sstream>
 #include <utility>

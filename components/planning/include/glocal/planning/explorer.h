@@ -216,14 +216,14 @@ struct ExplorerStats {
   uint64_t replans = 0;
   uint64_t backtracks = 0;
   uint64_t guard_stops = 0;
-  uint64_t handovers = 0;         // local targets taken before the previous one was reached
-  uint64_t waypoint_repairs = 0;  // path waypoints moved away from an obstacle (per update)
-  uint64_t squeezed_steps = 0;    // path steps flown at the follower's squeeze radius
-  uint64_t view_turns = 0;        // path steps spent turning on the spot to see the way
-  uint64_t blind_paths = 0;       // paths given up: steeper than the lidar sees, not observed
-  uint64_t avoided = 0;           // blocked waypoints added to the requests' avoid list
-  uint64_t avoid_resets = 0;      // avoid lists dropped: the request found no path with them
-  uint64_t goals_given_up = 0;    // global paths given up (blocked after replans, or blind)
+  uint64_t handovers = 0;           // local targets taken before the previous one was reached
+  uint64_t waypoint_repairs = 0;    // path waypoints moved away from an obstacle (per update)
+  uint64_t squeezed_steps = 0;      // path steps flown at the follower's squeeze radius
+  uint64_t view_turns = 0;          // path steps spent turning on the spot to see the way
+  uint64_t blind_paths = 0;         // paths given up: steeper than the lidar sees, not observed
+  uint64_t avoided = 0;             // blocked waypoints added to the requests' avoid list
+  uint64_t avoid_resets = 0;        // avoid lists dropped: the request found no path with them
+  uint64_t goals_given_up = 0;      // global paths given up (blocked after replans, or blind)
   uint64_t frontiers_excluded = 0;  // goals given up max_goal_failures times
   uint64_t gain_evaluations = 0;
 };
