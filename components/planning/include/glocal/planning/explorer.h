@@ -99,8 +99,8 @@ struct ExplorerConfig {
   // drew the same blocked path again and again (tunnels, seed 2, moderate drift: 474 replans
   // between 1000 s and 1860 s at 92.2 % coverage).
   int32_t max_avoided = 64;
-  // A frontier whose global paths were given up this many times (blocked max_replans + 1 times
-  // in a row, or blind) is excluded from every later request: the frontier service skips each
+  // A frontier whose global paths were given up this many times (blocked, or too steep to fly
+  // blind, max_replans + 1 times in a row) is excluded from every later request: the frontier service skips each
   // frontier with a voxel within exclude_radius_m of the goal point of those paths (anchored to
   // its submap, so it follows corrections), as FUEL drops frontiers it fails to reach. 0: never.
   // A submap that the pose graph leaves metres off shows free space where there is rock, and
@@ -223,7 +223,7 @@ struct ExplorerStats {
   uint64_t blind_paths = 0;         // paths given up: steeper than the lidar sees, not observed
   uint64_t avoided = 0;             // blocked waypoints added to the requests' avoid list
   uint64_t avoid_resets = 0;        // avoid lists dropped: the request found no path with them
-  uint64_t goals_given_up = 0;      // global paths given up (blocked after replans, or blind)
+  uint64_t goals_given_up = 0;      // global paths given up (blocked or blind after replans)
   uint64_t frontiers_excluded = 0;  // goals given up max_goal_failures times
   uint64_t gain_evaluations = 0;
 };
