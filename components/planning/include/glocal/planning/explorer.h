@@ -100,12 +100,12 @@ struct ExplorerConfig {
   // between 1000 s and 1860 s at 92.2 % coverage).
   int32_t max_avoided = 64;
   // A frontier whose global paths were given up this many times (blocked, or too steep to fly
-  // blind, max_replans + 1 times in a row) is excluded from every later request: the frontier service skips each
-  // frontier with a voxel within exclude_radius_m of the goal point of those paths (anchored to
-  // its submap, so it follows corrections), as FUEL drops frontiers it fails to reach. 0: never.
-  // A submap that the pose graph leaves metres off shows free space where there is rock, and
-  // the unknown space beyond it is a frontier no path reaches (maze, moderate drift, seed 1:
-  // submaps 41 and 42, 3 m and 9 degrees off, held the last frontier; the robot tried it from
+  // blind, max_replans + 1 times in a row) is excluded from every later request: the frontier
+  // service skips each frontier with a voxel within exclude_radius_m of the goal point of those
+  // paths (anchored to its submap, so it follows corrections), as FUEL drops frontiers it fails to
+  // reach. 0: never. A submap that the pose graph leaves metres off shows free space where there is
+  // rock, and the unknown space beyond it is a frontier no path reaches (maze, moderate drift, seed
+  // 1: submaps 41 and 42, 3 m and 9 degrees off, held the last frontier; the robot tried it from
   // 1000 s until the 1800 s limit at 96.9 % coverage).
   int32_t max_goal_failures = 3;
   double exclude_radius_m = 1.5;
