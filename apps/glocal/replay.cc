@@ -1,17 +1,16 @@
 #include "replay.h"
 
 #include <algorithm>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "glocal/common/yaml_config.h"
+#include "glocal/evaluation/run_record.h"
 #include "glocal/frontiers/frontier_service.h"
 #include "glocal/submaps/persistence.h"
 
@@ -21,61 +20,15 @@ namespace {
 
 namespace fs = std::filesystem;
 using Eigen::Vector3d;
+using Sample = evaluation::TrajectorySample;
 
 nlohmann::json Json(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-// trajectory.csv as the evaluation writes it: t_s, then the true and the estimated pose.
-struct Sample {
-  double t_s;
-  Pose4Dof true_W;
-  Pose4Dof estimate_O;
-};
-
-Result<std::vector<Sample>> ReadTrajectory(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return Error{"cannot read " + file.string()};
-  std::string header;
-  std::getline(in, header);
-  std::vector<std::string> names;
-  std::stringstream columns(header);
-  for (std::string name; std::getline(columns, name, ',');) names.push_back(name);
-  std::vector<size_t> at;
-  for (const char* wanted :
-       {"t_s", "x_true", "y_true", "z_true", "yaw_true", "x_est", "y_est", "z_est", "yaw_est"}) {
-    const auto it = std::find(names.begin(), names.end(), wanted);
-    if (it == names.end()) return Error{file.string() + ": no column " + wanted};
-    at.push_back(static_cast<size_t>(it - names.begin()));
-  }
-  std::vector<Sample> samples;
-  size_t row = 1;
-  for (std::string line; std::getline(in, line);) {
-    ++row;
-    if (line.empty()) continue;
-    std::vector<std::string> fields;
-    std::stringstream split(line);
-    for (std::string v; std::getline(split, v, ',');) fields.push_back(v);
-    double v[9];
-    for (size_t k = 0; k < at.size(); ++k) {
-      if (at[k] >= fields.size())
-        return Error{file.string() + ": row " + std::to_string(row) + " is short"};
-      try {
-        v[k] = std::stod(fields[at[k]]);
-      } catch (const std::exception&) {
-        return Error{file.string() + ": row " + std::to_string(row) + ": '" + fields[at[k]] +
-                     "' is no number"};
-      }
-    }
-    samples.push_back(
-        {v[0], Pose4Dof({v[1], v[2], v[3]}, v[4]), Pose4Dof({v[5], v[6], v[7]}, v[8])});
-  }
-  return samples;
-}
-
 // The drift at t: D = T_W_B_true * T_O_B_estimate^-1, which maps what the odometry says into
 // the world (from the last sample at or before t).
-Pose4Dof DriftAt(const std::vector<Sample>& samples, double t_s) {
-  auto it = std::upper_bound(samples.begin(), samples.end(), t_s,
-                             [](double t, const Sample& s) { return t < s.t_s; });
+Pose4Dof DriftAt(const std::vector<Sample>& samples, SimTime t) {
+  auto it = std::upper_bound(samples.begin(), samples.end(), t,
+                             [](SimTime when, const Sample& s) { return when < s.t; });
   if (it != samples.begin()) --it;
   return it->true_W * it->estimate_O.Inverse();
 }
@@ -95,7 +48,7 @@ nlohmann::json PoseErrors(const std::vector<voxel::Submap>& submaps, uint32_t ne
                           const std::map<uint32_t, Pose4Dof>& current,
                           const std::vector<Sample>& samples) {
   const auto middle = [](const voxel::Submap& s) {
-    return (s.scan_stamps.empty() ? s.start : s.scan_stamps[s.scan_stamps.size() / 2]).seconds();
+    return s.scan_stamps.empty() ? s.start : s.scan_stamps[s.scan_stamps.size() / 2];
   };
   const auto found =
       std::find_if(submaps.begin(), submaps.end(),
@@ -116,7 +69,7 @@ nlohmann::json PoseErrors(const std::vector<voxel::Submap>& submaps, uint32_t ne
     error(s.T_O_M, odometry_m, odometry_deg);
     error(now->second, current_m, current_deg);
     rows.push_back({{"submap", s.id},
-                    {"t_s", middle(s)},
+                    {"t_s", middle(s).seconds()},
                     {"odometry_m", odometry_m.back()},
                     {"current_m", current_m.back()},
                     {"odometry_yaw_deg", odometry_deg.back()},
@@ -190,7 +143,8 @@ Result<nlohmann::json> ReplayFrontiers(const ReplayRequest& request) {
   if (!graph.ok()) return graph.error();
 
   // A live run may not have written its trajectory yet.
-  const Result<std::vector<Sample>> trajectory = ReadTrajectory(request.run_dir / "trajectory.csv");
+  const Result<std::vector<Sample>> trajectory =
+      evaluation::ReadTrajectory(request.run_dir / "trajectory.csv");
   Vector3d from_O;
   if (request.from_O) {
     from_O = *request.from_O;

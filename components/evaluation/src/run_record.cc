@@ -155,6 +155,40 @@ Result<std::vector<TimeSeriesRow>> ReadTimeSeries(const std::filesystem::path& p
   return rows;
 }
 
+Result<std::vector<TrajectorySample>> ReadTrajectory(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return Error{"cannot open " + path.string() + ": " + std::strerror(errno)};
+  std::string line;
+  if (!std::getline(in, line) || line != kTrajectoryHeader) {
+    return Error{path.string() + ": the first line is not the header '" +
+                 std::string(kTrajectoryHeader) + "'"};
+  }
+  std::vector<TrajectorySample> samples;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    const std::vector<std::string_view> f = SplitCommas(line);
+    const std::string where = path.string() + " line " + std::to_string(number);
+    if (f.size() != 9) {
+      return Error{where + ": " + std::to_string(f.size()) + " fields, expected 9"};
+    }
+    std::array<double, 9> v{};
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (!ParseNumber(f[i], v[i])) {
+        return Error{where + ": field " + std::to_string(i + 1) + " '" + std::string(f[i]) +
+                     "' is not a number"};
+      }
+    }
+    TrajectorySample sample{SimTime::FromSeconds(v[0]), Pose4Dof({v[1], v[2], v[3]}, v[4]),
+                            Pose4Dof({v[5], v[6], v[7]}, v[8]), 0.0};
+    if (!samples.empty()) {
+      sample.distance_m = samples.back().distance_m +
+                          (sample.true_W.position() - samples.back().true_W.position()).norm();
+    }
+    samples.push_back(sample);
+  }
+  return samples;
+}
+
 Result<TrajectoryWriter> TrajectoryWriter::Open(const std::filesystem::path& path) {
   Result<std::ofstream> out = OpenForWriting(path, "trajectory");
   if (!out) return out.error();

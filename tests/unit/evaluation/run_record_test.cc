@@ -87,6 +87,38 @@ TEST(TrajectoryWriter, WritesEverySampleWithExactTimes) {
   EXPECT_EQ(ReadText(dir / "streamed.csv"), expected);
   ASSERT_TRUE(WriteTrajectoryCsv(dir / "trajectory.csv", metrics.samples()).ok());
   EXPECT_EQ(ReadText(dir / "trajectory.csv"), expected);
+  // And it reads back: poses exactly, times to the nanosecond, distances summed again.
+  const auto read = ReadTrajectory(dir / "trajectory.csv");
+  ASSERT_TRUE(read.ok()) << read.reason();
+  ASSERT_EQ(read->size(), metrics.size());
+  for (size_t i = 0; i < read->size(); ++i) {
+    const TrajectorySample& a = (*read)[i];
+    const TrajectorySample& b = metrics.samples()[i];
+    EXPECT_EQ(a.t, b.t) << i;
+    EXPECT_TRUE(a.true_W.IsApprox(b.true_W, 0.0)) << i;
+    EXPECT_TRUE(a.estimate_O.IsApprox(b.estimate_O, 0.0)) << i;
+    EXPECT_DOUBLE_EQ(a.distance_m, b.distance_m) << i;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadTrajectory, RejectsMalformedFiles) {
+  const auto dir = test::ScratchDir("trajectory_bad");
+  const auto write = [&](const char* name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  };
+  const auto missing = ReadTrajectory(dir / "none.csv");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.reason().find("none.csv"), std::string::npos);
+  EXPECT_FALSE(ReadTrajectory(write("a.csv", "t_s,x\n0,1\n")).ok());
+  const std::string header = std::string(kTrajectoryHeader) + "\n";
+  const auto short_row = ReadTrajectory(write("b.csv", header + "0,0,0,0,0,0,0,0\n"));
+  ASSERT_FALSE(short_row.ok());
+  EXPECT_NE(short_row.reason().find("line 2: 8 fields"), std::string::npos) << short_row.reason();
+  const auto word = ReadTrajectory(write("c.csv", header + "0,0,0,0,0,0,x,0,0\n"));
+  ASSERT_FALSE(word.ok());
+  EXPECT_NE(word.reason().find("field 7 'x'"), std::string::npos) << word.reason();
   std::filesystem::remove_all(dir);
 }
 

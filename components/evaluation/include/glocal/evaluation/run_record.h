@@ -78,6 +78,10 @@ class TrajectoryWriter {
 Status WriteTrajectoryCsv(const std::filesystem::path& path,
                           std::span<const TrajectorySample> samples);
 
+// Reads a trajectory.csv back (strict: the exact header, nine numbers per row); distance_m is
+// not stored and is summed again along the true positions.
+Result<std::vector<TrajectorySample>> ReadTrajectory(const std::filesystem::path& path);
+
 inline constexpr uint8_t kTopdownWall = 0;
 inline constexpr uint8_t kTopdownFree = 255;
 inline constexpr uint8_t kTopdownOther = 128;
