@@ -1,4 +1,4 @@
-# The submaps process through the launcher: persistence and restart. Domains 215..219 belong to
+# The submaps and frontiers processes through the launcher: persistence and restart. Domains 215..219 belong to
 # submaps/.
 add_executable(integration_submaps submaps_test.cc)
 target_link_libraries(integration_submaps PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -12,5 +12,8 @@ glocal_target_options(integration_submaps)
 
 glocal_gtest_case(integration_submaps integration.submaps.restart
   SubmapsRun.RestartAfterSigkillResumesWithTheSameSubmapsAndPoses 215 900)
-# It SIGKILLs a component: see the dev_shm lock in launcher/.
-set_tests_properties(integration.submaps.restart PROPERTIES RESOURCE_LOCK dev_shm)
+glocal_gtest_case(integration_submaps integration.frontiers.restart
+  FrontiersRun.RestartAfterSigkillRestoresThePersistedSubmapsAndEndsWithTheSameSet 216 900)
+# They SIGKILL a component: see the dev_shm lock in launcher/.
+set_tests_properties(integration.submaps.restart integration.frontiers.restart
+  PROPERTIES RESOURCE_LOCK dev_shm)

@@ -1,7 +1,8 @@
 // The submaps process in lockstep runs with the simulator and the sliding window: it collects the
 // window's submaps, keeps them in its pose graph, persists them, and after a SIGKILL mid-flight
 // the launcher restarts it and it resumes from what it persisted: the run ends with the same
-// submaps and the same poses, bit for bit, as an uninterrupted run.
+// submaps and the same poses, bit for bit, as an uninterrupted run. The frontier service, killed
+// the same way, restores the persisted submaps and ends with the same frontier set.
 
 #include <fstream>
 #include <thread>
@@ -11,21 +12,23 @@
 namespace glocal_test {
 namespace {
 
-// The maze's first 60 s at moderate drift (the poses then have something to correct).
-fs::path WriteMission(const fs::path& dir) {
-  const fs::path file = dir / "submaps_restart.yaml";
-  std::ofstream(file) << "name: submaps_restart\n"
+// The maze's first 60 s at moderate drift (the poses then have something to correct), with
+// `restarted` restarted when it dies.
+fs::path WriteMission(const fs::path& dir, const std::string& restarted) {
+  const fs::path file = dir / (restarted + "_restart.yaml");
+  const auto process = [&restarted](const std::string& component) {
+    return "  - component: " + component + "\n" +
+           (component == restarted ? "    on_exit: restart\n" : "");
+  };
+  std::ofstream(file) << "name: " << restarted << "_restart\n"
                       << "seed: 3\n"
                       << "drift: moderate\n"
                       << "world: " << World("maze") << "\n"
                       << "clock: {mode: lockstep, step_period_s: 0.1, duration_s: 60.0}\n"
                       << "processes:\n"
-                      << "  - component: sensing\n"
-                      << "  - component: sliding_window\n"
-                      << "  - component: submaps\n"
-                      << "    on_exit: restart\n"
-                      << "  - component: planning\n"
-                      << "components:\n"
+                      << process("sensing") << process("sliding_window") << process("submaps")
+                      << (restarted == "frontiers" ? process("frontiers") : "")
+                      << process("planning") << "components:\n"
                       << "  planning:\n"
                       << "    planner: route\n"
                       << "    end_run_when_done: false\n";
@@ -44,11 +47,11 @@ size_t SubmapFiles(const fs::path& dir) {
 
 TEST(SubmapsRun, RestartAfterSigkillResumesWithTheSameSubmapsAndPoses) {
   TempDir dir("submaps_restart");
-  const fs::path mission = WriteMission(dir.path());
+  const fs::path mission = WriteMission(dir.path(), "submaps");
 
   const fs::path plain = dir.path() / "plain";
-  const Finished f = RunLauncher({"run", mission.string(), "--no-progress", "--out", plain.string()},
-                                 dir.path(), "plain");
+  const Finished f = RunLauncher(
+      {"run", mission.string(), "--no-progress", "--out", plain.string()}, dir.path(), "plain");
   ASSERT_EQ(f.exit_code, 0) << f.err;
   const nlohmann::json a = ReadJson(plain / "components" / "submaps.json")["node"];
   ASSERT_TRUE(a.is_object());
@@ -62,12 +65,12 @@ TEST(SubmapsRun, RestartAfterSigkillResumesWithTheSameSubmapsAndPoses) {
 
   // The same run, with the submaps process killed once it has persisted a few submaps.
   const fs::path killed = dir.path() / "killed";
-  Child launcher = Start({Launcher(), "run", mission.string(), "--no-progress", "--out",
-                          killed.string()},
-                         dir.path(), "killed");
+  Child launcher =
+      Start({Launcher(), "run", mission.string(), "--no-progress", "--out", killed.string()},
+            dir.path(), "killed");
   LauncherGuard guard{launcher.pid};
-  ASSERT_TRUE(WaitUntil([&] { return SubmapFiles(killed / "submaps") >= 3; },
-                        std::chrono::minutes(5)))
+  ASSERT_TRUE(
+      WaitUntil([&] { return SubmapFiles(killed / "submaps") >= 3; }, std::chrono::minutes(5)))
       << "no submaps persisted";
   std::vector<pid_t> submaps = ProcessesMatching({"glocal_submaps", killed.string()});
   ASSERT_EQ(submaps.size(), 1u);
@@ -93,6 +96,46 @@ TEST(SubmapsRun, RestartAfterSigkillResumesWithTheSameSubmapsAndPoses) {
       EXPECT_EQ(ReadFile(e.path()), ReadFile(other)) << e.path().filename();
     }
   }
+}
+
+TEST(FrontiersRun, RestartAfterSigkillRestoresThePersistedSubmapsAndEndsWithTheSameSet) {
+  TempDir dir("frontiers_restart");
+  const fs::path mission = WriteMission(dir.path(), "frontiers");
+
+  const fs::path plain = dir.path() / "plain";
+  const Finished f = RunLauncher(
+      {"run", mission.string(), "--no-progress", "--out", plain.string()}, dir.path(), "plain");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  const nlohmann::json a = ReadJson(plain / "components" / "frontiers.json")["node"];
+  ASSERT_TRUE(a.is_object());
+  EXPECT_EQ(a["submaps"].get<int>(), 9) << a.dump(2);
+  EXPECT_EQ(a["restored_submaps"].get<int>(), 0);
+  EXPECT_GT(a["last_set"]["clusters"].get<int>(), 0) << a.dump(2);
+
+  // The same run, with the frontier service killed once a few submaps are persisted: the ones
+  // finished while it is down reach it only from the run folder.
+  const fs::path killed = dir.path() / "killed";
+  Child launcher =
+      Start({Launcher(), "run", mission.string(), "--no-progress", "--out", killed.string()},
+            dir.path(), "killed");
+  LauncherGuard guard{launcher.pid};
+  ASSERT_TRUE(
+      WaitUntil([&] { return SubmapFiles(killed / "submaps") >= 3; }, std::chrono::minutes(5)))
+      << "no submaps persisted";
+  std::vector<pid_t> frontiers = ProcessesMatching({"glocal_frontiers", killed.string()});
+  ASSERT_EQ(frontiers.size(), 1u);
+  ASSERT_EQ(kill(frontiers[0], SIGKILL), 0);
+  const std::optional<int> status = WaitExit(launcher.pid, std::chrono::minutes(10));
+  ASSERT_TRUE(status.has_value()) << "the killed run did not end";
+  guard.pid = -1;
+  ASSERT_EQ(ExitCode(*status), 0) << ReadFile(launcher.err);
+
+  const nlohmann::json b = ReadJson(killed / "components" / "frontiers.json")["node"];
+  ASSERT_TRUE(b.is_object());
+  EXPECT_GE(b["restored_submaps"].get<int>(), 3) << b.dump(2);
+  EXPECT_EQ(b["submaps"], a["submaps"]);
+  EXPECT_EQ(b["last_set"], a["last_set"]);
+  EXPECT_EQ(b["frontiers_hash"], a["frontiers_hash"]) << "the frontier set after recovery differs";
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 
 #include "glocal/common/fnv.h"
 #include "glocal/frontiers/submap_frontiers.h"
+#include "glocal/submaps/persistence.h"
+#include "glocal/submaps/pose_graph_state.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/publisher.h"
 #include "glocal/transport/submap_poses.h"
@@ -82,6 +84,28 @@ class FrontiersNode final : public transport::Node {
         service_(config),
         window_(config.tracker.layer, kWindowMapId) {}
 
+  // A restarted process takes up what the submaps process persisted in the run folder: every
+  // stored submap and the stored pose graph's poses. The submaps finished while it was down
+  // came and went on the wire; without them their space would read as unobserved. Nothing
+  // stored (a first start, or persistence off): nothing to do.
+  Status Restore(const std::filesystem::path& store) {
+    if (!std::filesystem::exists(store)) return Status::Ok();
+    Result<std::vector<voxel::Submap>> submaps = submaps::LoadStoredSubmaps(store);
+    if (!submaps.ok()) return Error{"cannot restore: " + submaps.reason()};
+    Result<std::optional<submaps::PoseGraphState>> graph = submaps::LoadStoredPoseGraph(store);
+    if (!graph.ok()) return Error{"cannot restore: " + graph.reason()};
+    for (const voxel::Submap& s : *submaps) {
+      if (Status st = service_.AddSubmap(s); !st.ok())
+        return Error{"cannot restore submap " + std::to_string(s.id) + ": " + st.reason()};
+    }
+    if (*graph) service_.SetPoses(submaps::PosesInOdometry(**graph));
+    restored_ = submaps->size();
+    if (restored_ > 0) {
+      spdlog::info("frontiers: restored {} submaps from {}", restored_, store.string());
+    }
+    return Status::Ok();
+  }
+
   Status Step(const transport::Tick& tick) override {
     const auto requests = e_.requests->TakeBefore(tick.time);
     // A request is answered with a set brought up to date in the same step, not with one up to
@@ -93,6 +117,8 @@ class FrontiersNode final : public transport::Node {
   nlohmann::json Summary() const override {
     nlohmann::json summary = service_.stats().ToJson();
     summary["submaps"] = service_.tracker().submaps().size();
+    summary["restored_submaps"] = restored_;
+    summary["submaps_received_twice"] = received_twice_;
     summary["assembler"] = e_.submaps->stats().ToJson();
     summary["submap_blocks_overwritten"] = e_.submaps->overwritten();
     summary["window_blocks_overwritten"] = overwritten_;
@@ -118,12 +144,19 @@ class FrontiersNode final : public transport::Node {
       pose_version_ = m->version();
     }
     for (voxel::Submap& s : e_.submaps->Take(tick.time)) {
+      if (service_.tracker().submaps().contains(s.id)) {  // restored, then sent again
+        ++received_twice_;
+        continue;
+      }
       if (Status st = service_.AddSubmap(s); !st.ok())
         spdlog::warn("frontiers: submap {} not added: {}", s.id, st.reason());
     }
 
     if (!now && tick.time < next_update_) return Status::Ok();
-    next_update_ = tick.time + SimTime::FromSeconds(config_.update_period_s);
+    // On a fixed grid of times (k periods), which a restarted process keeps too.
+    const int64_t period =
+        std::max<int64_t>(1, SimTime::FromSeconds(config_.update_period_s).nanoseconds());
+    next_update_ = SimTime::FromNanoseconds((tick.time.nanoseconds() / period + 1) * period);
     const WindowView window(window_.tsdf());
     const float free_distance = static_cast<float>(config_.tracker.candidates.free_distance_m);
     const std::vector<voxel::VoxelIndex> window_candidates =
@@ -232,6 +265,7 @@ class FrontiersNode final : public transport::Node {
   SimTime next_update_;
   uint64_t pose_version_ = 0;
   uint64_t published_ = 0, overwritten_ = 0, frontiers_hash_ = 0;
+  uint64_t restored_ = 0, received_twice_ = 0;
 };
 
 }  // namespace
@@ -278,7 +312,11 @@ Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig
       context.participant, topics::kGlobalPathResponse, response_options);
   if (!responses.ok()) return Error{responses.reason()};
   e.responses = std::move(responses).value();
-  return std::unique_ptr<transport::Node>(std::make_unique<FrontiersNode>(config, std::move(e)));
+  auto node = std::make_unique<FrontiersNode>(config, std::move(e));
+  if (!context.run_dir.empty()) {
+    if (Status s = node->Restore(context.run_dir / "submaps"); !s.ok()) return Error{s.reason()};
+  }
+  return std::unique_ptr<transport::Node>(std::move(node));
 }
 
 }  // namespace glocal::frontiers
