@@ -194,7 +194,8 @@ Status FrontierTracker::AddSubmap(SubmapFrontiers submap) {
   }
   submaps_.emplace(id, std::move(submap));
   const auto newest = newest_poses_.find(id);
-  Place(id, newest != newest_poses_.end() ? newest->second : submaps_.at(id).T_O_M_odometry);
+  Place(id, newest != newest_poses_.end() ? newest->second : submaps_.at(id).T_O_M_odometry,
+        /*search=*/true);
   return Status::Ok();
 }
 
@@ -209,21 +210,31 @@ std::map<uint32_t, Pose4Dof> FrontierTracker::placed_poses() const {
 }
 
 std::vector<FrontierTracker::Observer> FrontierTracker::ObserversAt(
-    const Eigen::Vector3d& c_O) const {
+    const Eigen::Vector3d& c_O, const std::vector<uint32_t>& moved) const {
   std::vector<Observer> out;
   for (uint32_t id : index_.SubmapsAt(c_O)) {
     const auto placed = placed_.find(id);
     if (placed == placed_.end()) continue;
     out.push_back({.id = id,
                    .placement = &placed->second,
-                   .observed = ObservedMask::Lookup(submaps_.at(id).observed)});
+                   .observed = ObservedMask::Lookup(submaps_.at(id).observed),
+                   .moved = std::binary_search(moved.begin(), moved.end(), id)});
   }
   return out;
 }
 
-uint32_t FrontierTracker::FirstWitness(std::vector<Observer>& observers,
-                                       const Eigen::Vector3d& c_O) {
-  for (Observer& o : observers) {
+uint32_t FrontierTracker::FirstWitness(std::vector<Observer>& observers, const Eigen::Vector3d& c_O,
+                                       uint32_t owner, bool moved_only) {
+  // Outward from the owner's place in id order: i0, i0 - 1, i0 + 1, i0 - 2, ...
+  const auto begin = std::lower_bound(observers.begin(), observers.end(), owner,
+                                      [](const Observer& o, uint32_t id) { return o.id < id; });
+  const int64_t n = static_cast<int64_t>(observers.size());
+  const int64_t i0 = begin - observers.begin();
+  for (int64_t k = 0; k < 2 * n; ++k) {
+    const int64_t i = k % 2 == 0 ? i0 + k / 2 : i0 - 1 - k / 2;
+    if (i < 0 || i >= n) continue;
+    Observer& o = observers[static_cast<size_t>(i)];
+    if (o.id == owner || (moved_only && !o.moved)) continue;
     ++rechecked_;
     if (o.observed.Observed(grid_.VoxelOf(o.placement->T_M_O * c_O))) return o.id;
   }
@@ -247,27 +258,38 @@ void FrontierTracker::WitnessBy(uint32_t id, const Placement& p) {
   }
 }
 
-void FrontierTracker::Rewitness(uint32_t id, const std::vector<voxel::CellIndex>& cells) {
+void FrontierTracker::Rewitness(const std::vector<uint32_t>& moved,
+                                std::vector<voxel::CellIndex> cells) {
+  std::sort(cells.begin(), cells.end(), voxel::IndexLess);
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  const auto was_moved = [&moved](uint32_t id) {
+    return std::binary_search(moved.begin(), moved.end(), id);
+  };
   for (const voxel::CellIndex& cell : cells) {
     const auto bucket = buckets_.find(cell);
     if (bucket == buckets_.end()) continue;
     std::vector<Observer> observers;
     bool have_observers = false;
     for (Member& m : bucket->second) {
-      if (m.witness != id) continue;
-      const voxel::VoxelIndex& v = entries_[m.slot].voxel;
-      const Eigen::Vector3d c_O = grid_.Center(v);
+      const bool none = m.witness == kNoWitness;
+      if (!none && m.witness != kPending && !was_moved(m.witness)) continue;
+      const Entry& entry = entries_[m.slot];
+      const Eigen::Vector3d c_O = grid_.Center(entry.voxel);
       if (!have_observers) {  // the cell's placed submaps, looked up once
-        observers = ObserversAt(c_O);
+        observers = ObserversAt(c_O, moved);
         have_observers = true;
       }
-      m.witness = FirstWitness(observers, c_O);
-      if (m.witness == kNoWitness) unobserved_.insert(v);
+      m.witness = FirstWitness(observers, c_O, entry.owners.front(), /*moved_only=*/none);
+      if (m.witness == kNoWitness) {
+        unobserved_.insert(entry.voxel);
+      } else {
+        unobserved_.erase(entry.voxel);
+      }
     }
   }
 }
 
-void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
+void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M, bool search) {
   const SubmapFrontiers& s = submaps_.at(id);
   Placement p;
   p.T_O_M = T_O_M;
@@ -297,7 +319,7 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
   // The candidates already there that nothing observed yet and this submap observes, then its
   // own (which it does not).
   index_.Insert(id, T_O_M, grid_, s.observed.blocks());
-  WitnessBy(id, p);
+  if (search) WitnessBy(id, p);
   // A new candidate's witness is searched among the placed submaps of its cell (this one is
   // not placed yet), each cell's looked up once.
   std::unordered_map<voxel::CellIndex, std::vector<Observer>, voxel::IndexHash> observers_in;
@@ -319,13 +341,18 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
     entry.owners.assign(1, id);
     const Eigen::Vector3d c_O = grid_.Center(v);
     const voxel::CellIndex here = index_.CellOf(c_O);
+    std::vector<Member>& bucket = buckets_[here];
+    entry.bucket_slot = static_cast<uint32_t>(bucket.size());
+    bucket.push_back({.slot = it->second, .witness = kPending});
+    if (!search) {
+      pending_cells_.push_back(here);
+      continue;
+    }
     auto observers = observers_in.find(here);
     if (observers == observers_in.end()) {
       observers = observers_in.emplace(here, ObserversAt(c_O)).first;
     }
-    std::vector<Member>& bucket = buckets_[here];
-    entry.bucket_slot = static_cast<uint32_t>(bucket.size());
-    bucket.push_back({.slot = it->second, .witness = FirstWitness(observers->second, c_O)});
+    bucket.back().witness = FirstWitness(observers->second, c_O, id);
     if (bucket.back().witness == kNoWitness) unobserved_.insert(v);
   }
   placed_.insert_or_assign(id, std::move(p));
@@ -334,7 +361,6 @@ void FrontierTracker::Place(uint32_t id, const Pose4Dof& T_O_M) {
 void FrontierTracker::Unplace(uint32_t id) {
   const Placement p = std::move(placed_.at(id));
   placed_.erase(id);
-  const std::vector<voxel::CellIndex> cells = index_.CellsOf(id);
   index_.Remove(id);
   for (const voxel::VoxelIndex& v : p.voxels_O) {
     const auto it = slot_of_.find(v);
@@ -359,8 +385,6 @@ void FrontierTracker::Unplace(uint32_t id) {
     slot_of_.erase(it);
     free_slots_.push_back(slot);
   }
-  // The candidates it was the witness of need another one (or none is left).
-  Rewitness(id, cells);
 }
 
 bool FrontierTracker::ObservedByASubmap(const voxel::VoxelIndex& v_O) const {
@@ -387,10 +411,24 @@ FrontierSet FrontierTracker::Update(const ObservedView* also_observed,
       moved.emplace_back(id, newest->second);
     }
   }
+  // All moved ones out, all back in, then one witness search per candidate they touched (not
+  // one per submap that moved: a submap taken out before its witness moved would search twice).
+  std::vector<uint32_t> moved_ids;
+  std::vector<voxel::CellIndex> cells;
   for (const auto& [id, pose] : moved) {
+    moved_ids.push_back(id);  // sorted: placed_ is
+    const std::vector<voxel::CellIndex>& before = index_.CellsOf(id);
+    cells.insert(cells.end(), before.begin(), before.end());
     Unplace(id);
-    Place(id, pose);
   }
+  for (const auto& [id, pose] : moved) {
+    Place(id, pose, /*search=*/false);
+    const std::vector<voxel::CellIndex>& after = index_.CellsOf(id);
+    cells.insert(cells.end(), after.begin(), after.end());
+  }
+  cells.insert(cells.end(), pending_cells_.begin(), pending_cells_.end());
+  pending_cells_.clear();
+  if (!moved.empty()) Rewitness(moved_ids, std::move(cells));
   out.replaced = moved.size();
   out.rechecked = rechecked_;
   rechecked_ = 0;

@@ -11,12 +11,16 @@
 // than a threshold. Every candidate keeps one placed submap that observes it, its witness (a
 // candidate's owners never observe it: it is unknown to them by construction). Placing a submap
 // tests only the candidates without a witness in its spatial-index cells, and a new candidate's
-// witness is searched once over the submaps the index lists there; removing a submap searches
-// new witnesses only for the candidates it was the witness of. A candidate is active exactly
-// when no placed submap observes it, whatever the order of placements, so the sets equal those
-// of observer counts (the previous design, which tested every candidate in a placed or removed
-// submap's cells: 12.7 M tests when the 100 submaps of the maze bench all moved) at a fraction
-// of the tests. An update then costs O(active candidates) for the window check and clustering.
+// witness is searched once over the submaps the index lists there. The submaps that moved are
+// all taken out, then all put back, and then every candidate of their cells whose witness moved
+// (or that is new) searches once, nearest submap ids to its owner first (submaps made one after
+// the other overlap most); one without a witness is tested against the moved submaps only. A
+// candidate is active exactly when no placed submap observes it, whatever the order of
+// placements, so the sets equal those of observer counts (the previous design, which tested
+// every candidate in a placed or removed submap's cells: 12.7 M tests when the 100 submaps of
+// the maze bench all moved; one submap re-placed at a time with id-ordered searches: 3-4 M; now
+// 0.63 M) at a fraction of the tests. An update then costs O(active candidates) for the window
+// check and clustering.
 
 #include <cstdint>
 #include <limits>
@@ -143,6 +147,8 @@ class FrontierTracker {
  private:
   // No placed submap observes the candidate.
   static constexpr uint32_t kNoWitness = std::numeric_limits<uint32_t>::max();
+  // Not searched yet (only while an Update re-places submaps).
+  static constexpr uint32_t kPending = kNoWitness - 1;
   struct Entry {
     voxel::VoxelIndex voxel;
     std::vector<uint32_t> owners;  // sorted; empty: the slot is free
@@ -162,19 +168,32 @@ class FrontierTracker {
     uint32_t id = 0;
     const Placement* placement = nullptr;
     ObservedMask::Lookup observed;
+    bool moved = false;  // re-placed by the Update under way
   };
 
-  void Place(uint32_t id, const Pose4Dof& T_O_M);
+  // Places the submap: its candidates at that pose into the hash, the index and their cells'
+  // buckets. With `search`, the candidates already there that had no witness and that it
+  // observes get it as theirs, and its new candidates get one searched among the placed
+  // submaps; without, its new candidates are left kPending for Rewitness.
+  void Place(uint32_t id, const Pose4Dof& T_O_M, bool search);
+  // Removes the submap's candidates (those it alone owns) and its index entry. Candidates it was
+  // the witness of keep its id, for Rewitness.
   void Unplace(uint32_t id);
   // Makes the submap (placed at p, in the index) the witness of the candidates in its index
   // cells that had none and that it observes.
   void WitnessBy(uint32_t id, const Placement& p);
-  // Gives the candidates in `cells` whose witness was `id` (no longer placed) another one.
-  void Rewitness(uint32_t id, const std::vector<voxel::CellIndex>& cells);
-  // The placed submaps the index lists at c_O, in id order.
-  std::vector<Observer> ObserversAt(const Eigen::Vector3d& c_O) const;
-  // The first of them observing c_O, or kNoWitness.
-  uint32_t FirstWitness(std::vector<Observer>& observers, const Eigen::Vector3d& c_O);
+  // After the `moved` submaps were unplaced and placed again (none searching): every candidate
+  // in `cells` (their cells before and after, and those of their new candidates) that is
+  // kPending or whose witness moved gets one searched among all placed submaps, and one that
+  // had none is tested against the moved submaps only (no other can have started observing it).
+  void Rewitness(const std::vector<uint32_t>& moved, std::vector<voxel::CellIndex> cells);
+  // The placed submaps the index lists at c_O, in id order, flagged if in `moved` (sorted).
+  std::vector<Observer> ObserversAt(const Eigen::Vector3d& c_O,
+                                    const std::vector<uint32_t>& moved = {}) const;
+  // The first of them observing c_O, or kNoWitness; nearest in id to the candidate's first owner
+  // first (submaps made one after the other overlap most), `moved_only` testing only those.
+  uint32_t FirstWitness(std::vector<Observer>& observers, const Eigen::Vector3d& c_O,
+                        uint32_t owner, bool moved_only = false);
   // Some placed submap observes the voxel of O.
   bool ObservedByASubmap(const voxel::VoxelIndex& v_O) const;
 
@@ -194,6 +213,7 @@ class FrontierTracker {
   std::unordered_map<voxel::CellIndex, std::vector<Member>, voxel::IndexHash> buckets_;
   // Entries no placed submap observes (those without a witness).
   std::unordered_set<voxel::VoxelIndex, voxel::IndexHash> unobserved_;
+  std::vector<voxel::CellIndex> pending_cells_;  // of the kPending candidates
   uint64_t rechecked_ = 0;
 };
 
