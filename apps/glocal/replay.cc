@@ -135,7 +135,7 @@ Result<nlohmann::json> ReplayFrontiers(const ReplayRequest& request) {
       ConfigFromYaml<frontiers::FrontiersConfig>(section, "components.frontiers");
   if (!config.ok()) return Error{config_file.string() + ": " + config.reason()};
 
-  const fs::path store = request.run_dir / "submaps";
+  const fs::path store = submaps::StoreDir(request.run_dir);
   Result<std::vector<voxel::Submap>> submaps = submaps::LoadStoredSubmaps(store);
   if (!submaps.ok()) return submaps.error();
   if (submaps->empty()) return Error{store.string() + ": no submaps"};

@@ -15,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "glocal/app/component.h"
+#include "glocal/submaps/persistence.h"
 #include "glocal/transport/convert.h"
 #include "glocal/transport/lockstep.h"
 #include "glocal/transport/shutdown.h"
@@ -344,7 +345,7 @@ RunOutcome RunMission(const RunRequest& request, std::stop_token stop) {
   // crashed processes; an earlier run in the same folder must not be resumed by this one, nor
   // its summary pass for this run's.
   std::filesystem::remove_all(run_dir / "components");
-  std::filesystem::remove_all(run_dir / "submaps");
+  std::filesystem::remove_all(submaps::StoreDir(run_dir));
   std::filesystem::remove(run_dir / "summary.json");
   {
     YAML::Emitter out;

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <span>
 #include <string_view>
 #include <system_error>
 
@@ -117,75 +118,90 @@ Status TimeSeriesWriter::Append(const TimeSeriesRow& row) {
   return WriteLine(out_, line, path_);
 }
 
-Result<std::vector<TimeSeriesRow>> ReadTimeSeries(const std::filesystem::path& path) {
+namespace {
+
+// Reads a CSV file of `fields` comma-separated fields a line under `header` (skipping empty
+// lines), handing each row's fields to `row` with "<path> line <n>" for its errors.
+template <class RowFn>
+Status ReadCsv(const std::filesystem::path& path, std::string_view header, size_t fields,
+               RowFn&& row) {
   std::ifstream in(path);
   if (!in) return Error{"cannot open " + path.string() + ": " + std::strerror(errno)};
   std::string line;
-  if (!std::getline(in, line) || line != kTimeSeriesHeader) {
-    return Error{path.string() + ": the first line is not the header '" +
-                 std::string(kTimeSeriesHeader) + "'"};
+  if (!std::getline(in, line) || line != header) {
+    return Error{path.string() + ": the first line is not the header '" + std::string(header) +
+                 "'"};
   }
-  std::vector<TimeSeriesRow> rows;
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
     const std::vector<std::string_view> f = SplitCommas(line);
     const std::string where = path.string() + " line " + std::to_string(number);
-    if (f.size() != 9) {
-      return Error{where + ": " + std::to_string(f.size()) + " fields, expected 9"};
+    if (f.size() != fields) {
+      return Error{where + ": " + std::to_string(f.size()) + " fields, expected " +
+                   std::to_string(fields)};
     }
-    TimeSeriesRow row;
-    double* doubles[] = {&row.t_s,
-                         &row.coverage_percent,
-                         &row.coverage_reachable_percent,
-                         &row.observed_volume_m3,
-                         &row.distance_m,
-                         &row.position_error_m,
-                         &row.yaw_error_deg};
-    for (size_t i = 0; i < 7; ++i) {
-      if (!ParseNumber(f[i], *doubles[i])) {
-        return Error{where + ": field " + std::to_string(i + 1) + " '" + std::string(f[i]) +
-                     "' is not a number"};
-      }
-    }
-    if (!ParseNumber(f[7], row.collisions) || !ParseNumber(f[8], row.scans)) {
-      return Error{where + ": collisions and scans must be non-negative integers"};
-    }
-    rows.push_back(row);
+    if (Status s = row(f, where); !s.ok()) return s;
   }
+  return Status::Ok();
+}
+
+// Parses the first out.size() fields into *out[i].
+Status ParseDoubles(const std::vector<std::string_view>& f, std::span<double* const> out,
+                    const std::string& where) {
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (!ParseNumber(f[i], *out[i])) {
+      return Error{where + ": field " + std::to_string(i + 1) + " '" + std::string(f[i]) +
+                   "' is not a number"};
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<std::vector<TimeSeriesRow>> ReadTimeSeries(const std::filesystem::path& path) {
+  std::vector<TimeSeriesRow> rows;
+  const Status read =
+      ReadCsv(path, kTimeSeriesHeader, 9,
+              [&rows](const std::vector<std::string_view>& f, const std::string& where) -> Status {
+                TimeSeriesRow row;
+                double* const doubles[] = {&row.t_s,
+                                           &row.coverage_percent,
+                                           &row.coverage_reachable_percent,
+                                           &row.observed_volume_m3,
+                                           &row.distance_m,
+                                           &row.position_error_m,
+                                           &row.yaw_error_deg};
+                if (Status s = ParseDoubles(f, doubles, where); !s.ok()) return s;
+                if (!ParseNumber(f[7], row.collisions) || !ParseNumber(f[8], row.scans)) {
+                  return Error{where + ": collisions and scans must be non-negative integers"};
+                }
+                rows.push_back(row);
+                return Status::Ok();
+              });
+  if (!read.ok()) return Error{read.reason()};
   return rows;
 }
 
 Result<std::vector<TrajectorySample>> ReadTrajectory(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return Error{"cannot open " + path.string() + ": " + std::strerror(errno)};
-  std::string line;
-  if (!std::getline(in, line) || line != kTrajectoryHeader) {
-    return Error{path.string() + ": the first line is not the header '" +
-                 std::string(kTrajectoryHeader) + "'"};
-  }
   std::vector<TrajectorySample> samples;
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (line.empty()) continue;
-    const std::vector<std::string_view> f = SplitCommas(line);
-    const std::string where = path.string() + " line " + std::to_string(number);
-    if (f.size() != 9) {
-      return Error{where + ": " + std::to_string(f.size()) + " fields, expected 9"};
-    }
-    std::array<double, 9> v{};
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (!ParseNumber(f[i], v[i])) {
-        return Error{where + ": field " + std::to_string(i + 1) + " '" + std::string(f[i]) +
-                     "' is not a number"};
-      }
-    }
-    TrajectorySample sample{SimTime::FromSeconds(v[0]), Pose4Dof({v[1], v[2], v[3]}, v[4]),
-                            Pose4Dof({v[5], v[6], v[7]}, v[8]), 0.0};
-    if (!samples.empty()) {
-      sample.distance_m = samples.back().distance_m +
-                          (sample.true_W.position() - samples.back().true_W.position()).norm();
-    }
-    samples.push_back(sample);
-  }
+  const Status read = ReadCsv(
+      path, kTrajectoryHeader, 9,
+      [&samples](const std::vector<std::string_view>& f, const std::string& where) -> Status {
+        std::array<double, 9> v{};
+        std::array<double*, 9> doubles{};
+        for (size_t i = 0; i < v.size(); ++i) doubles[i] = &v[i];
+        if (Status s = ParseDoubles(f, doubles, where); !s.ok()) return s;
+        TrajectorySample sample{SimTime::FromSeconds(v[0]), Pose4Dof({v[1], v[2], v[3]}, v[4]),
+                                Pose4Dof({v[5], v[6], v[7]}, v[8]), 0.0};
+        if (!samples.empty()) {
+          sample.distance_m = samples.back().distance_m +
+                              (sample.true_W.position() - samples.back().true_W.position()).norm();
+        }
+        samples.push_back(sample);
+        return Status::Ok();
+      });
+  if (!read.ok()) return Error{read.reason()};
   return samples;
 }
 

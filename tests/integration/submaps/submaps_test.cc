@@ -45,14 +45,39 @@ size_t SubmapFiles(const fs::path& dir) {
   return n;
 }
 
+// Runs the mission into dir/plain, uninterrupted.
+void RunPlain(const fs::path& mission, const fs::path& dir) {
+  const Finished f = RunLauncher(
+      {"run", mission.string(), "--no-progress", "--out", (dir / "plain").string()}, dir, "plain");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+}
+
+// Runs the mission into dir/killed, SIGKILLs glocal_<component> once 3 submaps are persisted,
+// and waits for the run (the launcher restarting the process) to succeed.
+void RunKilledOnce(const fs::path& mission, const fs::path& dir, const std::string& component) {
+  const fs::path killed = dir / "killed";
+  Child launcher =
+      Start({Launcher(), "run", mission.string(), "--no-progress", "--out", killed.string()}, dir,
+            "killed");
+  LauncherGuard guard{launcher.pid};
+  ASSERT_TRUE(
+      WaitUntil([&] { return SubmapFiles(killed / "submaps") >= 3; }, std::chrono::minutes(5)))
+      << "no submaps persisted";
+  std::vector<pid_t> pids = ProcessesMatching({"glocal_" + component, killed.string()});
+  ASSERT_EQ(pids.size(), 1u);
+  ASSERT_EQ(kill(pids[0], SIGKILL), 0);
+  const std::optional<int> status = WaitExit(launcher.pid, std::chrono::minutes(10));
+  ASSERT_TRUE(status.has_value()) << "the killed run did not end";
+  guard.pid = -1;
+  ASSERT_EQ(ExitCode(*status), 0) << ReadFile(launcher.err);
+}
+
 TEST(SubmapsRun, RestartAfterSigkillResumesWithTheSameSubmapsAndPoses) {
   TempDir dir("submaps_restart");
   const fs::path mission = WriteMission(dir.path(), "submaps");
 
   const fs::path plain = dir.path() / "plain";
-  const Finished f = RunLauncher(
-      {"run", mission.string(), "--no-progress", "--out", plain.string()}, dir.path(), "plain");
-  ASSERT_EQ(f.exit_code, 0) << f.err;
+  ASSERT_NO_FATAL_FAILURE(RunPlain(mission, dir.path()));
   const nlohmann::json a = ReadJson(plain / "components" / "submaps.json")["node"];
   ASSERT_TRUE(a.is_object());
   // Cut at 6, 12, ..., 54 s; every one assembled, added and persisted.
@@ -65,20 +90,7 @@ TEST(SubmapsRun, RestartAfterSigkillResumesWithTheSameSubmapsAndPoses) {
 
   // The same run, with the submaps process killed once it has persisted a few submaps.
   const fs::path killed = dir.path() / "killed";
-  Child launcher =
-      Start({Launcher(), "run", mission.string(), "--no-progress", "--out", killed.string()},
-            dir.path(), "killed");
-  LauncherGuard guard{launcher.pid};
-  ASSERT_TRUE(
-      WaitUntil([&] { return SubmapFiles(killed / "submaps") >= 3; }, std::chrono::minutes(5)))
-      << "no submaps persisted";
-  std::vector<pid_t> submaps = ProcessesMatching({"glocal_submaps", killed.string()});
-  ASSERT_EQ(submaps.size(), 1u);
-  ASSERT_EQ(kill(submaps[0], SIGKILL), 0);
-  const std::optional<int> status = WaitExit(launcher.pid, std::chrono::minutes(10));
-  ASSERT_TRUE(status.has_value()) << "the killed run did not end";
-  guard.pid = -1;
-  ASSERT_EQ(ExitCode(*status), 0) << ReadFile(launcher.err);
+  ASSERT_NO_FATAL_FAILURE(RunKilledOnce(mission, dir.path(), "submaps"));
 
   const nlohmann::json run = ReadJson(killed / "summary.json");
   ASSERT_TRUE(run.is_object());
@@ -103,9 +115,7 @@ TEST(FrontiersRun, RestartAfterSigkillRestoresThePersistedSubmapsAndEndsWithTheS
   const fs::path mission = WriteMission(dir.path(), "frontiers");
 
   const fs::path plain = dir.path() / "plain";
-  const Finished f = RunLauncher(
-      {"run", mission.string(), "--no-progress", "--out", plain.string()}, dir.path(), "plain");
-  ASSERT_EQ(f.exit_code, 0) << f.err;
+  ASSERT_NO_FATAL_FAILURE(RunPlain(mission, dir.path()));
   const nlohmann::json a = ReadJson(plain / "components" / "frontiers.json")["node"];
   ASSERT_TRUE(a.is_object());
   EXPECT_EQ(a["submaps"].get<int>(), 9) << a.dump(2);
@@ -115,20 +125,7 @@ TEST(FrontiersRun, RestartAfterSigkillRestoresThePersistedSubmapsAndEndsWithTheS
   // The same run, with the frontier service killed once a few submaps are persisted: the ones
   // finished while it is down reach it only from the run folder.
   const fs::path killed = dir.path() / "killed";
-  Child launcher =
-      Start({Launcher(), "run", mission.string(), "--no-progress", "--out", killed.string()},
-            dir.path(), "killed");
-  LauncherGuard guard{launcher.pid};
-  ASSERT_TRUE(
-      WaitUntil([&] { return SubmapFiles(killed / "submaps") >= 3; }, std::chrono::minutes(5)))
-      << "no submaps persisted";
-  std::vector<pid_t> frontiers = ProcessesMatching({"glocal_frontiers", killed.string()});
-  ASSERT_EQ(frontiers.size(), 1u);
-  ASSERT_EQ(kill(frontiers[0], SIGKILL), 0);
-  const std::optional<int> status = WaitExit(launcher.pid, std::chrono::minutes(10));
-  ASSERT_TRUE(status.has_value()) << "the killed run did not end";
-  guard.pid = -1;
-  ASSERT_EQ(ExitCode(*status), 0) << ReadFile(launcher.err);
+  ASSERT_NO_FATAL_FAILURE(RunKilledOnce(mission, dir.path(), "frontiers"));
 
   const nlohmann::json b = ReadJson(killed / "components" / "frontiers.json")["node"];
   ASSERT_TRUE(b.is_object());

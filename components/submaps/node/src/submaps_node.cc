@@ -306,7 +306,7 @@ Result<std::unique_ptr<transport::Node>> MakeSubmapsNode(const SubmapsConfig& gi
   std::optional<SubmapStore> store;
   std::unique_ptr<GlobalMap> map;
   if (config.persist && !context.run_dir.empty()) {
-    Result<SubmapStore> opened = SubmapStore::Open(context.run_dir / "submaps");
+    Result<SubmapStore> opened = SubmapStore::Open(StoreDir(context.run_dir));
     if (!opened.ok()) return Error{opened.reason()};
     Result<std::vector<voxel::Submap>> submaps = opened->LoadSubmaps();
     if (!submaps.ok()) return Error{"cannot resume: " + submaps.reason()};

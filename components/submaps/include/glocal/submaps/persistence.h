@@ -164,6 +164,12 @@ class SubmapStore {
   std::vector<std::string> removed_temporaries_;
 };
 
+// Where a run keeps its store: <run>/submaps. The submaps process writes it; a restarted process
+// of the run (submaps, frontiers) and the frontier replay read it; a new run clears it.
+inline std::filesystem::path StoreDir(const std::filesystem::path& run_dir) {
+  return run_dir / "submaps";
+}
+
 // Reading a store needs no SubmapStore: the loaders never read temporaries, so they can read the
 // directory of a live writer (what was durable when each file was read), or of a finished run.
 // Every stored submap, in id order. Fails if any submap file is unreadable or invalid; the
