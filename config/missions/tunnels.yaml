@@ -23,7 +23,7 @@ components:
   frontiers:
     tracker: {min_cluster_voxels: 200}
     skeleton: {robot_radius_m: 1.2}
-    path: {robot_radius_m: 1.2, max_start_vertices: 5, linking_max_links: 40}
+    path: {robot_radius_m: 1.2, start_radius_m: 0.8, max_start_vertices: 5, linking_max_links: 40}
   planning:
     planner: explore
     explore:

@@ -48,6 +48,9 @@ void PathSearchConfig::Validate(ConfigErrors& e) const {
     e.Check(std::isfinite(value) && value > 0.0, field, value, "must be finite and > 0");
   };
   positive("robot_radius_m", robot_radius_m);
+  e.Check(std::isfinite(start_radius_m) && start_radius_m > 0.0 && start_radius_m <= robot_radius_m,
+          "start_radius_m", start_radius_m,
+          "must be > 0 and <= robot_radius_m (" + std::to_string(robot_radius_m) + ")");
   positive("start_max_distance_m", start_max_distance_m);
   positive("linking_max_distance_m", linking_max_distance_m);
   positive("goal_reach_distance_m", goal_reach_distance_m);
@@ -267,9 +270,9 @@ class PathSearch::Search {
     Relax(record, g, parent, Eigen::Vector3d::Zero());
   }
 
-  bool Traversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O) {
+  bool Traversable(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O, double radius_m) {
     ++stats_.view_checks;
-    return owner_.view_.SegmentTraversable(a_O, b_O, config_.robot_radius_m);
+    return owner_.view_.SegmentTraversable(a_O, b_O, radius_m);
   }
 
   bool ExpandStart() {
@@ -289,7 +292,10 @@ class PathSearch::Search {
     for (const auto& [distance, id, v] : candidates) {
       if (stats_.start_vertices == static_cast<size_t>(config_.max_start_vertices)) break;
       const uint32_t record = VertexRecord(id, submaps_.at(id), v);
-      if (records_[record].avoided || !Traversable(start_O_, records_[record].p_O)) continue;
+      if (records_[record].avoided ||
+          !Traversable(start_O_, records_[record].p_O, config_.start_radius_m)) {
+        continue;
+      }
       Relax(record, distance, kStartRecord);
       ++stats_.start_vertices;
     }
@@ -305,7 +311,10 @@ class PathSearch::Search {
       const uint32_t to = VertexRecord(own_id, own, e.to);
       // A settled node cannot improve, so it costs no view check.
       if (records_[to].closed) continue;
-      if (config_.verify_skeleton_edges && !Traversable(p_O, records_[to].p_O)) continue;
+      if (config_.verify_skeleton_edges &&
+          !Traversable(p_O, records_[to].p_O, config_.robot_radius_m)) {
+        continue;
+      }
       Relax(to, g + e.length_m, from);
     }
 
@@ -325,7 +334,7 @@ class PathSearch::Search {
         const uint32_t to = VertexRecord(id, *other, near[i]);
         if (records_[to].closed || records_[to].avoided) continue;
         const Eigen::Vector3d q_O = records_[to].p_O;
-        if (!Traversable(p_O, q_O)) continue;
+        if (!Traversable(p_O, q_O, config_.robot_radius_m)) continue;
         Relax(to, g + (q_O - p_O).norm(), from);
         ++stats_.links;
         if (++links == config_.linking_max_links) return;

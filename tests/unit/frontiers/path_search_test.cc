@@ -522,6 +522,36 @@ TEST(PathSearchTest, NoStartVertexAndIterationLimitAreReported) {
   EXPECT_NE(limit.reason.find("within 5 expansions"), std::string::npos) << limit.reason;
 }
 
+// A hall 2 m high with the skeleton at mid-height (1 m from floor and ceiling): a robot standing
+// 0.3 m above it is 0.7 m from the ceiling, inside the 0.9 m robot radius but clear of the 0.6 m
+// start radius. Its links are judged at the start radius; the vertices' own links at the robot's.
+TEST(PathSearchTest, TheStartIsLinkedAtTheStartRadius) {
+  const GridGraph grid(11, 8, Vector3d(0.0, 0.0, 1.0));
+  Submaps submaps;
+  submaps.Add(0, Pose4Dof(Vector3d(0.0, 0.0, 0.0), 0.0), grid.vertices_O, grid.edges);
+  const std::vector<Vector3d> goal = {{10.0, 7.0, 1.5}};
+  const WallsView hall(
+      {Wall({-5.0, -5.0, -1.0}, {15.0, 15.0, 0.0}), Wall({-5.0, -5.0, 2.0}, {15.0, 15.0, 3.0})});
+  const Vector3d high(0.5, 0.5, 1.3);
+
+  PathSearchConfig config;
+  ASSERT_EQ(config.robot_radius_m, 0.9);
+  ASSERT_EQ(config.start_radius_m, 0.6);
+  const PathSearch search(config, SkeletonsIn(submaps.skeletons), submaps.poses, submaps.index,
+                          hall);
+  const PathSearchResult found = search.FindPath(high, {0, goal});
+  ASSERT_TRUE(found.ok()) << found.reason;
+  EXPECT_EQ(found.path->start_O, high);
+
+  config.start_radius_m = config.robot_radius_m;
+  const PathSearch strict(config, SkeletonsIn(submaps.skeletons), submaps.poses, submaps.index,
+                          hall);
+  const PathSearchResult none = strict.FindPath(high, {0, goal});
+  EXPECT_EQ(none.failure, PathFailure::kNoStartVertex) << none.reason;
+  // At mid-height the start links at the robot radius too.
+  EXPECT_TRUE(strict.FindPath({0.5, 0.5, 1.0}, {0, goal}).ok());
+}
+
 TEST(PathSearchTest, VerifiedSkeletonEdgesAvoidObstaclesTheViewKnows) {
   // A - B directly (4 m) or through C (2 x sqrt(20) m); the view has a wall across A - B.
   const std::vector<Vector3d> v = {{0, 0, 1}, {4, 0, 1}, {2, 4, 1}};
@@ -580,12 +610,15 @@ TEST(PathSearchTest, ConfigValidationNamesFieldAndBound) {
   config.linking_max_distance_m = -3.0;
   config.goal_max_checks = 0;
   config.goal_check_spacing_m = -0.5;
+  config.start_radius_m = 1.0;  // above the robot radius
   const ConfigErrors errors = ValidateConfig(config, "path_search");
-  ASSERT_EQ(errors.errors().size(), 3u) << errors.ToString();
-  EXPECT_EQ(errors.errors()[0].path, "path_search.linking_max_distance_m");
-  EXPECT_EQ(errors.errors()[0].message, "-3: must be finite and > 0");
-  EXPECT_EQ(errors.errors()[1].path, "path_search.goal_max_checks");
-  EXPECT_EQ(errors.errors()[2].path, "path_search.goal_check_spacing_m");
+  ASSERT_EQ(errors.errors().size(), 4u) << errors.ToString();
+  EXPECT_EQ(errors.errors()[0].path, "path_search.start_radius_m");
+  EXPECT_NE(errors.errors()[0].message.find("<= robot_radius_m"), std::string::npos);
+  EXPECT_EQ(errors.errors()[1].path, "path_search.linking_max_distance_m");
+  EXPECT_EQ(errors.errors()[1].message, "-3: must be finite and > 0");
+  EXPECT_EQ(errors.errors()[2].path, "path_search.goal_max_checks");
+  EXPECT_EQ(errors.errors()[3].path, "path_search.goal_check_spacing_m");
 }
 
 // --- Real skeletons: an L-shaped corridor seen by two submaps, one turned by 90 degrees.

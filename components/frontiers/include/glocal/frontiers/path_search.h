@@ -10,7 +10,7 @@
 // region:
 //   start -> vertex   vertices of the submaps the spatial index lists near the start, within
 //                     start_max_distance_m, nearest first, whose straight segment from the start
-//                     is traversable in the view (at most max_start_vertices);
+//                     is traversable in the view at start_radius_m (at most max_start_vertices);
 //   vertex -> vertex  the skeleton's edges (checked in the submap's own ESDF when it was built;
 //                     re-checked in the view if verify_skeleton_edges), and links made at query
 //                     time to the nearest vertices of the other submaps the index lists there,
@@ -130,6 +130,15 @@ struct PathSearchConfig {
   // on surface distances, see planning::LocalPlannerConfig): start links, links and
   // re-checked edges clear it; every skeleton must have been built with at least this radius.
   double robot_radius_m = 0.9;
+  // The radius the start's links clear (at most robot_radius_m; maze 0.6 m, tunnels 0.8 m: the
+  // path follower's squeeze radius). The robot stands at the start, and the follower flies the
+  // link under the sliding window's checks, so the global map only needs to show it open. At
+  // robot_radius_m the start itself had to clear it, and in the maze's 3 m high corridors that
+  // holds only within about 0.35 m of mid-height: in 10 of the 12 failed starts of 5 runs at
+  // moderate drift (each a backtrack: 5 m flown back, local planning, a new request) the robot
+  // stood 0.43-0.82 m above or below it. At 0.6 m: 6 failed starts instead of 12, 18 s of
+  // backtracking instead of 61 s, t90 373 -> 364 s (same 5 runs).
+  double start_radius_m = 0.6;
   double start_max_distance_m = 3.0;
   int32_t max_start_vertices = 20;
   double linking_max_distance_m = 3.0;
@@ -158,7 +167,8 @@ struct PathSearchConfig {
 
   template <class V>
   void VisitFields(V& v) {
-    v("robot_radius_m", robot_radius_m, "radius checked for start links, links and edges");
+    v("robot_radius_m", robot_radius_m, "radius checked for links and edges");
+    v("start_radius_m", start_radius_m, "radius checked for the start's links");
     v("start_max_distance_m", start_max_distance_m,
       "vertices this close to the start may be linked to it");
     v("max_start_vertices", max_start_vertices, "most vertices the start is linked to");
