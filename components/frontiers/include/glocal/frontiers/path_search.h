@@ -127,8 +127,8 @@ struct ClosestGoals {
 
 struct PathSearchConfig {
   // The robot's radius in the global map (maze 0.9 m, tunnels 1.2 m; the original's 1.1 / 1.4 m
-  // on surface distances, see planning::LocalPlannerConfig): start links, links and
-  // re-checked edges clear it; every skeleton must have been built with at least this radius.
+  // on surface distances, see planning::LocalPlannerConfig): links and re-checked edges clear
+  // it; every skeleton must have been built with at least this radius.
   double robot_radius_m = 0.9;
   // The radius the start's links clear (at most robot_radius_m; maze 0.6 m, tunnels 0.8 m: the
   // path follower's squeeze radius). The robot stands at the start, and the follower flies the
