@@ -314,8 +314,9 @@ Result<std::unique_ptr<transport::Node>> MakeFrontiersNode(const FrontiersConfig
   e.responses = std::move(responses).value();
   auto node = std::make_unique<FrontiersNode>(config, std::move(e));
   if (!context.run_dir.empty()) {
-    if (Status s = node->Restore(submaps::StoreDir(context.run_dir)); !s.ok())
+    if (Status s = node->Restore(submaps::StoreDir(context.run_dir)); !s.ok()) {
       return Error{s.reason()};
+    }
   }
   return std::unique_ptr<transport::Node>(std::move(node));
 }

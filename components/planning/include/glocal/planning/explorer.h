@@ -84,8 +84,8 @@ struct ExplorerConfig {
   int32_t min_local_steps = 10;
   // Before reversing along the edge it came by, the local planner expands this long more,
   // holding still. The original's 2 s held the maze's robot 22-38 s a mission (11-19 reversals);
-  // 0.5 s took moderate drift's t90 from 413 +- 29 s to 373 +- 32 s (5 seeds; 50 samples are
-  // enough to find a viewpoint ahead when there is one).
+  // 0.5 s took moderate drift's t90 from 413 +- 29 s to 373 +- 32 s (5 seeds), where 0 s gave
+  // 397 +- 39 s: some reconsideration still pays.
   double reconsideration_s = 0.5;
   double path_response_timeout_s = 2.0;
   // A search that takes longer than this in mission time (in real-time mode a busy service's
