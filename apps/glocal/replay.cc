@@ -1,6 +1,7 @@
 #include "replay.h"
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -209,11 +210,17 @@ Result<nlohmann::json> ReplayFrontiers(const ReplayRequest& request) {
                             {"small_clusters", set.small_clusters},
                             {"explored", set.explored()}};
 
+  const auto search_start = std::chrono::steady_clock::now();
   const frontiers::PathAnswer answer = service.Answer({.start_O = from_O});
+  const std::chrono::duration<double> search_s = std::chrono::steady_clock::now() - search_start;
   nlohmann::json reply = {{"from_O", Json(from_O)},
                           {"status", frontiers::PathStatusName(answer.status)},
                           {"reason", answer.reason},
-                          {"searched_vertices", answer.stats.expanded}};
+                          {"searched_vertices", answer.stats.expanded},
+                          {"start_vertices", answer.stats.start_vertices},
+                          {"links", answer.stats.links},
+                          {"view_checks", answer.stats.view_checks},
+                          {"wall_s", search_s.count()}};
   if (answer.status == frontiers::PathStatus::kFound) {
     reply["frontier_id"] = answer.frontier_id;
     reply["length_m"] = answer.path.length_m;

@@ -328,14 +328,16 @@ class PathSearch::Search {
       const Submap* other = SubmapFor(id);
       if (other == nullptr) continue;
       if (submaps_tried++ == config_.linking_max_submaps) break;
-      const std::vector<uint32_t> near = other->graph->VerticesWithin(other->T_M_O * p_O, reach);
-      const size_t n = std::min(near.size(), static_cast<size_t>(config_.linking_num_nearest));
-      for (size_t i = 0; i < n; ++i) {
-        const uint32_t to = VertexRecord(id, *other, near[i]);
-        if (records_[to].closed || records_[to].avoided) continue;
+      for (uint32_t v : other->graph->VerticesWithin(
+               other->T_M_O * p_O, reach, static_cast<size_t>(config_.linking_num_nearest))) {
+        const uint32_t to = VertexRecord(id, *other, v);
         const Eigen::Vector3d q_O = records_[to].p_O;
+        const double g_to = g + (q_O - p_O).norm();
+        // A link that cannot lower the vertex's cost costs no view check either: where
+        // submaps overlap, their copies of a corridor are mostly reached more cheaply already.
+        if (records_[to].closed || records_[to].avoided || !(g_to < records_[to].g)) continue;
         if (!Traversable(p_O, q_O, config_.robot_radius_m)) continue;
-        Relax(to, g + (q_O - p_O).norm(), from);
+        Relax(to, g_to, from);
         ++stats_.links;
         if (++links == config_.linking_max_links) return;
       }
@@ -373,9 +375,14 @@ class PathSearch::Search {
     for (size_t i = 0; i < near.size();) {
       const uint32_t goal = std::get<0>(near[i]);
       hidden.clear();
-      bool reached = false;
+      bool done = false;  // reached, or no nearer point is left to lower its cost
       for (; i < near.size() && std::get<0>(near[i]) == goal; ++i) {
-        if (reached || hidden.size() == static_cast<size_t>(config_.goal_max_checks)) continue;
+        if (done || hidden.size() == static_cast<size_t>(config_.goal_max_checks)) continue;
+        // This point and the farther ones cannot lower the goal's cost: no check needed.
+        if (!(g + std::get<1>(near[i]) < records_[1 + goal].g)) {
+          done = true;
+          continue;
+        }
         const Eigen::Vector3d& q_O = goals_[goal].points_O[std::get<2>(near[i])];
         if (std::any_of(hidden.begin(), hidden.end(), [&](const Eigen::Vector3d& h) {
               return (h - q_O).squaredNorm() < spacing_sq;
@@ -385,7 +392,7 @@ class PathSearch::Search {
         ++stats_.view_checks;
         if (owner_.view_.Visible(p_O, q_O)) {
           Relax(1 + goal, g + std::get<1>(near[i]), from, q_O);
-          reached = true;
+          done = true;
         } else {
           hidden.push_back(q_O);
         }

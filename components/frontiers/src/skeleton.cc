@@ -136,8 +136,8 @@ SkeletonGraph::SkeletonGraph(std::vector<SkeletonVertex> vertices,
   }
 }
 
-std::vector<uint32_t> SkeletonGraph::VerticesWithin(const Eigen::Vector3d& p_M,
-                                                    double radius_m) const {
+std::vector<uint32_t> SkeletonGraph::VerticesWithin(const Eigen::Vector3d& p_M, double radius_m,
+                                                    size_t max_count) const {
   if (!p_M.allFinite() || !std::isfinite(radius_m) || radius_m < 0.0) {
     Die("SkeletonGraph::VerticesWithin: point and radius must be finite, radius >= 0");
   }
@@ -171,10 +171,11 @@ std::vector<uint32_t> SkeletonGraph::VerticesWithin(const Eigen::Vector3d& p_M,
       }
     }
   }
-  std::sort(found.begin(), found.end());
+  const size_t n = std::min(found.size(), max_count);
+  std::partial_sort(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(n), found.end());
   std::vector<uint32_t> out;
-  out.reserve(found.size());
-  for (const auto& [d2, v] : found) out.push_back(v);
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) out.push_back(found[i].second);
   return out;
 }
 

@@ -488,6 +488,38 @@ TEST(PathSearchTest, UnreachableGoalFailsWithAReason) {
   EXPECT_FALSE(nothing.reason.empty());
 }
 
+// Overlapping submaps hold copies of the same corridor. A link to a copy that is already reached
+// as cheaply costs no view check: the tunnels' "no goal is reachable" searches expanded 51 k
+// vertices of 226 submaps and checked 815 k links, of which 44 k could lower a cost.
+TEST(PathSearchTest, LinksThatCannotLowerACostAreNotChecked) {
+  Submaps submaps;
+  constexpr int kVertices = 12;
+  for (uint32_t s = 0; s < 2; ++s) {
+    std::vector<Vector3d> vertices;
+    Edges edges;
+    for (int k = 0; k < kVertices; ++k) {
+      vertices.push_back(Vector3d(k, 0.0, 1.0));
+      if (k > 0) edges.emplace_back(k - 1, k);
+    }
+    submaps.Add(20 + s, Pose4Dof(Vector3d(0.5 + s, -0.5, 0.0), 0.4 * s), vertices, edges);
+  }
+  const WallsView view;
+  PathSearchConfig config;
+  config.start_max_distance_m = 0.5;
+  const PathSearch search(config, SkeletonsIn(submaps.skeletons), submaps.poses, submaps.index,
+                          view);
+  const std::vector<Vector3d> far_away = {{100.0, 0.0, 1.0}};
+  const PathSearchResult none = search.FindPath({0.0, 0.0, 1.0}, {1, far_away});
+  ASSERT_EQ(none.failure, PathFailure::kNoPath) << none.reason;
+  // Each copy's vertex k lies at k from the start either way. A link is checked only to a
+  // vertex not reached yet, at most one per vertex of the copies; without the rule every
+  // expanded vertex checked its three nearest in the other copy unless they were settled.
+  EXPECT_EQ(none.stats.start_vertices, 2u);
+  EXPECT_EQ(none.stats.expanded, 1u + 2u * kVertices);
+  EXPECT_LE(none.stats.links, static_cast<size_t>(kVertices));
+  EXPECT_EQ(view.segment_calls, none.stats.start_vertices + none.stats.links);
+}
+
 TEST(PathSearchTest, NoStartVertexAndIterationLimitAreReported) {
   const GridGraph grid(11, 8, Vector3d(0.0, 0.0, 1.0));
   Submaps submaps;

@@ -369,6 +369,12 @@ TEST(SkeletonTest, GraphRowsAndRadiusQueries) {
       ids.reserve(expected.size());
       for (const auto& [d2, v] : expected) ids.push_back(v);
       EXPECT_EQ(graph.VerticesWithin(p, radius), ids) << p.transpose() << " r " << radius;
+      // Capped: the nearest ones of the same order.
+      for (const size_t cap : {size_t{0}, size_t{1}, size_t{3}}) {
+        const std::vector<uint32_t> nearest(ids.begin(), ids.begin() + std::min(cap, ids.size()));
+        EXPECT_EQ(graph.VerticesWithin(p, radius, cap), nearest)
+            << p.transpose() << " r " << radius << " cap " << cap;
+      }
     }
   }
 }

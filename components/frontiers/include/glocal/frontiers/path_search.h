@@ -26,7 +26,10 @@
 // it on to the next goals (the consistent heuristic keeps every settled node optimal).
 //
 // Cost per search: O(E log E) heap operations over the edges and links met, plus the view's
-// checks (start candidates, links, goal points), each O(segment length / sampling).
+// checks (start candidates, links, goal points), each O(segment length / sampling). A link or a
+// goal point is checked only where it would lower the cost of the node it reaches: overlapping
+// submaps' copies of a corridor are mostly reached more cheaply already (tunnels, a search over
+// 51 k vertices of 226 submaps: 815 k link checks without this rule, 44 k with it).
 
 #include <cstddef>
 #include <cstdint>

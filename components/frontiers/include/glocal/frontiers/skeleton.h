@@ -100,9 +100,10 @@ class SkeletonGraph {
     return {edges_.data() + row_begin_[v], edges_.data() + row_begin_[v + 1]};
   }
 
-  // Vertices within radius_m of p_M (inclusive), by distance, ties by index. O(vertices in the
-  // buckets the ball touches).
-  std::vector<uint32_t> VerticesWithin(const Eigen::Vector3d& p_M, double radius_m) const;
+  // Vertices within radius_m of p_M (inclusive), by distance, ties by index; only the nearest
+  // max_count of them if given. O(vertices in the buckets the ball touches).
+  std::vector<uint32_t> VerticesWithin(const Eigen::Vector3d& p_M, double radius_m,
+                                       size_t max_count = SIZE_MAX) const;
 
   // Connected component of every vertex, numbered 0.. in order of their smallest vertex.
   std::vector<uint32_t> Components() const;
