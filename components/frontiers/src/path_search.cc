@@ -379,7 +379,8 @@ class PathSearch::Search {
       for (; i < near.size() && std::get<0>(near[i]) == goal; ++i) {
         if (done || hidden.size() == static_cast<size_t>(config_.goal_max_checks)) continue;
         // This point and the farther ones cannot lower the goal's cost: no check needed.
-        if (!(g + std::get<1>(near[i]) < records_[1 + goal].g)) {
+        const double g_goal = g + std::get<1>(near[i]);
+        if (!(g_goal < records_[1 + goal].g)) {
           done = true;
           continue;
         }
@@ -391,7 +392,7 @@ class PathSearch::Search {
         }
         ++stats_.view_checks;
         if (owner_.view_.Visible(p_O, q_O)) {
-          Relax(1 + goal, g + std::get<1>(near[i]), from, q_O);
+          Relax(1 + goal, g_goal, from, q_O);
           done = true;
         } else {
           hidden.push_back(q_O);
