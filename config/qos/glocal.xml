@@ -62,7 +62,10 @@
     <!-- Data streams between components: every sample matters. KEEP_ALL + reliable; Write()
          retries a write that Fast DDS 2.9.1 refuses on a full VOLATILE KEEP_ALL history.
          A short heartbeat period and zero response delay make acknowledgments (which the
-         lockstep barrier waits for) arrive within milliseconds instead of ~3 s. -->
+         lockstep barrier waits for) arrive within milliseconds instead of ~3 s: a sample that
+         is not shared in memory is acknowledged after the writer's next heartbeat, so the
+         period is what a step waits for its scan and command (5 ms: 5.3 ms median; 1 ms:
+         1.6 ms, maze moderate seed 2). -->
     <data_writer profile_name="glocal_stream">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>1</sec></max_blocking_time></reliability>
@@ -72,7 +75,7 @@
       </qos>
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>1000000</nanosec></heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -103,7 +106,7 @@
       </qos>
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>1000000</nanosec></heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -130,7 +133,7 @@
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>1000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
     <data_reader profile_name="glocal_state">

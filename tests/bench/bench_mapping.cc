@@ -7,7 +7,8 @@
 //   BM_OursIntegrate             integration only, into a map that grows for kResetEvery scans
 //   BM_OctoMapInsertPointCloud   octomap::OcTree(0.2)::insertPointCloud of the scan in O with
 //                                max range 10 m, the tree reset every kResetEvery scans
-//   BM_EsdfWindow                EsdfIntegrator::Update (batch) of a window of kWindowScans scans
+//   BM_EsdfWindow/threads:N      EsdfIntegrator::Update (batch) of a window of kWindowScans scans
+//                                on 1 and on 2 threads
 // The scans come from the simulator flying the generated maze's route (generator maze, seed 1,
 // no drift, so O == W), recorded once per process; ours uses the paper's settings (0.2 m voxels,
 // 16^3 blocks, 200 x 32 range image, truncation 0.6 m). OctoMap is single-threaded (its OpenMP
@@ -261,7 +262,9 @@ BENCHMARK(BM_OctoMapInsertPointCloud)
 
 void BM_EsdfWindow(benchmark::State& state) {
   const TsdfLayer& tsdf = FullWindow().layer;
-  const EsdfIntegrator esdf_integrator(EsdfConfig{});
+  EsdfConfig config;
+  config.threads = static_cast<int32_t>(state.range(0));
+  const EsdfIntegrator esdf_integrator(config);
   EsdfLayer esdf(tsdf.config());
   uint64_t voxels = 0;
   for (auto _ : state) voxels += esdf_integrator.Update(tsdf, esdf).voxels;
@@ -269,7 +272,12 @@ void BM_EsdfWindow(benchmark::State& state) {
   state.counters["esdf_voxels"] =
       benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_EsdfWindow)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EsdfWindow)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The console output, plus the real time per iteration of every benchmark (the median over
 // repetitions when there are repetitions) for the summary.

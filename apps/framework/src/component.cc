@@ -157,9 +157,13 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
   };
   if (clock) {
     const auto stats = clock->stats();
-    summary["clock"] = {{"steps", stats.steps},           {"start_wall_s", stats.start_wall_s},
-                        {"run_wall_s", stats.run_wall_s}, {"late_steps", stats.late_steps},
-                        {"end_reason", stats.end_reason}, {"ended_by", stats.ended_by}};
+    summary["clock"] = {{"steps", stats.steps},
+                        {"start_wall_s", stats.start_wall_s},
+                        {"run_wall_s", stats.run_wall_s},
+                        {"late_steps", stats.late_steps},
+                        {"end_reason", stats.end_reason},
+                        {"ended_by", stats.ended_by},
+                        {"members_left", stats.members_left}};
   }
   if (!options.run_dir.empty()) {
     WriteJson(options.run_dir / "components" / (component + ".json"), summary);

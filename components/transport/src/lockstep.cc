@@ -274,12 +274,16 @@ Status LockstepClock::Run(std::stop_token stop) {
     result = s;
   }
   (void)d.clock->WaitForAcknowledgments(std::chrono::seconds(2));
-  // Keep this process's writers alive until every other member has left (its clock reader is
-  // gone): a member returns the zero-copy loans it still holds while leaving, and Fast DDS 2.9
-  // crashes in return_loan when the sample's writer has already been deleted. The owner's own
-  // member is the one reader that stays.
+  // Keep this process's writers alive until every other member has left (its StepDone writer,
+  // deleted after its node and clock reader, is gone): a member returns the zero-copy loans it
+  // still holds while leaving, and Fast DDS 2.9 crashes in return_loan when the sample's writer
+  // has already been deleted. The owner's own member is the one writer that stays. Not the
+  // clock's readers: a non-member (the launcher's progress display, a tool) may read the clock
+  // until after the owner has finished, which held every run here for the full 10 s.
   const auto leave_deadline = Clock::now() + std::chrono::seconds(10);
-  while (d.clock->matched_readers() > 1 && Clock::now() < leave_deadline) {
+  for (;;) {
+    stats_.members_left = d.step_done->matched_writers() <= 1;
+    if (stats_.members_left || Clock::now() >= leave_deadline) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return result;
@@ -289,8 +293,10 @@ Status LockstepClock::Run(std::stop_token stop) {
 struct LockstepMember::Impl {
   Participant& participant;
   std::string name;
-  std::unique_ptr<Subscriber<msg::ClockPubSubType>> clock;
+  // Declared first, so deleted last: the clock takes this writer's disappearance as the
+  // member's leaving (LockstepClock::Run), after its clock reader is gone.
   std::unique_ptr<Publisher<msg::StepDonePubSubType>> step_done;
+  std::unique_ptr<Subscriber<msg::ClockPubSubType>> clock;
   std::unique_ptr<Publisher<msg::MemberStatusPubSubType>> status;
   bool started = false;
   bool clock_seen = false;

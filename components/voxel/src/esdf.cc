@@ -8,6 +8,8 @@
 #include <string>
 #include <unordered_map>
 
+#include "glocal/common/parallel.h"
+
 namespace glocal::voxel {
 
 namespace {
@@ -37,6 +39,35 @@ void Unite(std::vector<int32_t>& parent, int32_t a, int32_t b) {
   if (a != b) parent[std::max(a, b)] = std::min(a, b);
 }
 
+// 1-D lower envelope of parabolas over f[0..n) (values >= far are not sites), written to out
+// with stride; values are capped at far. v and h hold n entries of scratch.
+void Envelope(const int32_t* f, int32_t n, int32_t far32, int32_t* out, size_t stride, int32_t* v,
+              int64_t* h) {
+  // Lower envelope of the parabolas h_q - 2 q x + x^2 (h_q = f_q + q^2) of the sites q. The
+  // intersection of consecutive envelope parabolas a < b lies at (h_b - h_a) / (2 (b - a)); all
+  // comparisons of intersections are cross-multiplied, so they are exact integer arithmetic and
+  // need no division.
+  int32_t k = -1;
+  for (int32_t q = 0; q < n; ++q) {
+    if (f[q] >= far32) continue;  // capped values can never be the clamped minimum
+    const int64_t hq = f[q] + static_cast<int64_t>(q) * q;
+    // Pops v[k] while the new parabola undercuts it before v[k] undercuts v[k - 1].
+    while (k > 0 && (hq - h[k]) * (v[k] - v[k - 1]) <= (h[k] - h[k - 1]) * (q - v[k])) --k;
+    ++k;
+    v[k] = q;
+    h[k] = hq;
+  }
+  if (k < 0) return;
+  int32_t j = 0;
+  const int64_t far = far32;
+  for (int32_t x = 0; x < n; ++x) {
+    while (j < k && h[j + 1] - h[j] < 2 * static_cast<int64_t>(x) * (v[j + 1] - v[j])) ++j;
+    const int64_t d = x - v[j];
+    out[stride * x] =
+        static_cast<int32_t>(std::min(h[j] - static_cast<int64_t>(v[j]) * v[j] + d * d, far));
+  }
+}
+
 }  // namespace
 
 void EsdfConfig::Validate(ConfigErrors& e) const {
@@ -44,6 +75,7 @@ void EsdfConfig::Validate(ConfigErrors& e) const {
           "max_distance_m", max_distance_m, "must be in [2.5, 100]");
   e.Check(std::isfinite(occupied_distance_m) && occupied_distance_m < max_distance_m,
           "occupied_distance_m", occupied_distance_m, "must be finite and < max_distance_m");
+  e.Check(threads >= 1 && threads <= 64, "threads", threads, "must be in [1, 64]");
 }
 
 EsdfIntegrator::EsdfIntegrator(const EsdfConfig& config) : config_(config) {
@@ -171,7 +203,7 @@ void EsdfIntegrator::UpdateCluster(const TsdfLayer& tsdf,
   const float occupied = static_cast<float>(config_.occupied_distance_m);
   const size_t voxels_per_block = grid.voxels_per_block();
   states_.resize(blocks.size() * voxels_per_block);
-  for (size_t bi = 0; bi < blocks.size(); ++bi) {
+  ParallelFor(config_.threads, blocks.size(), [&](size_t bi) {
     const TsdfBlock* block = blocks[bi];
     VoxelState* states = &states_[bi * voxels_per_block];
     const Eigen::Vector3i o = block->index() * vps - box.min_voxel;
@@ -187,18 +219,23 @@ void EsdfIntegrator::UpdateCluster(const TsdfLayer& tsdf,
         }
       }
     }
-  }
+  });
 
   SquaredDistanceTransform(box, optimistic_);
   if (config_.conservative) SquaredDistanceTransform(box, conservative_);
 
+  // Blocks are allocated here, so that the threads below only write into their own block.
+  std::vector<EsdfBlock*> outs(blocks.size());
+  std::vector<uint8_t> differs(blocks.size());
   for (size_t bi = 0; bi < blocks.size(); ++bi) {
-    const TsdfBlock* block = blocks[bi];
+    outs[bi] = esdf.Find(blocks[bi]->index());
+    differs[bi] = outs[bi] == nullptr;
+    if (outs[bi] == nullptr) outs[bi] = &esdf.Allocate(blocks[bi]->index());
+  }
+  ParallelFor(config_.threads, blocks.size(), [&](size_t bi) {
     const VoxelState* states = &states_[bi * voxels_per_block];
-    EsdfBlock* out = esdf.Find(block->index());
-    bool differs = out == nullptr;
-    if (out == nullptr) out = &esdf.Allocate(block->index());
-    const Eigen::Vector3i o = block->index() * vps - box.min_voxel;
+    EsdfBlock* out = outs[bi];
+    const Eigen::Vector3i o = blocks[bi]->index() * vps - box.min_voxel;
     int32_t used = 0;
     int32_t linear = 0;
     for (int32_t z = 0; z < vps; ++z) {
@@ -215,13 +252,15 @@ void EsdfIntegrator::UpdateCluster(const TsdfLayer& tsdf,
           EsdfVoxel& slot = out->at(linear);
           if (!(slot == v)) {
             slot = v;
-            differs = true;
+            differs[bi] = 1;
           }
         }
       }
     }
     out->used = used;
-    if (differs) changed.push_back(block->index());
+  });
+  for (size_t bi = 0; bi < blocks.size(); ++bi) {
+    if (differs[bi]) changed.push_back(blocks[bi]->index());
   }
 }
 
@@ -235,7 +274,7 @@ void EsdfIntegrator::SquaredDistanceTransform(const Box& box, std::vector<int32_
   const int64_t far = far_;
 
   // Along x the sites are binary, so the nearest one per row is two scans, no parabolas.
-  for (int32_t z = 0; z < nz; ++z) {
+  ParallelFor(config_.threads, nz, [&](size_t z) {
     for (int32_t y = 0; y < ny; ++y) {
       int32_t* row = &cells[sx * y + sxy * z];
       int64_t last = -1;
@@ -258,61 +297,28 @@ void EsdfIntegrator::SquaredDistanceTransform(const Box& box, std::vector<int32_
         }
       }
     }
-  }
+  });
 
   // Only cells inside the padding's inner box are read out, so later passes skip the padding.
-  line_.resize(std::max(ny, nz));
-  envelope_sites_.resize(std::max(ny, nz));
-  envelope_heights_.resize(std::max(ny, nz));
-  for (int32_t z = 0; z < nz; ++z) {
-    for (int32_t x = pad; x < nx - pad; ++x) {
-      int32_t* column = &cells[x + sxy * z];
-      bool any = false;
-      for (int32_t y = 0; y < ny; ++y) {
-        line_[y] = column[sx * y];
-        any |= line_[y] < far_;
-      }
-      if (any) Envelope(line_.data(), ny, column, sx);
-    }
-  }
-  for (int32_t y = pad; y < ny - pad; ++y) {
-    for (int32_t x = pad; x < nx - pad; ++x) {
-      int32_t* column = &cells[x + sx * y];
-      bool any = false;
-      for (int32_t z = 0; z < nz; ++z) {
-        line_[z] = column[sxy * z];
-        any |= line_[z] < far_;
-      }
-      if (any) Envelope(line_.data(), nz, column, sxy);
-    }
-  }
+  ParallelFor(config_.threads, nz,
+              [&](size_t z) { EnvelopePass(&cells[pad + sxy * z], nx - 2 * pad, 1, ny, sx); });
+  ParallelFor(config_.threads, ny - 2 * pad, [&](size_t i) {
+    EnvelopePass(&cells[pad + sx * (pad + i)], nx - 2 * pad, 1, nz, sxy);
+  });
 }
 
-void EsdfIntegrator::Envelope(const int32_t* f, int32_t n, int32_t* out, size_t stride) const {
-  // Lower envelope of the parabolas h_q - 2 q x + x^2 (h_q = f_q + q^2) of the sites q. The
-  // intersection of consecutive envelope parabolas a < b lies at (h_b - h_a) / (2 (b - a)); all
-  // comparisons of intersections are cross-multiplied, so they are exact integer arithmetic and
-  // need no division.
-  int32_t* v = envelope_sites_.data();
-  int64_t* h = envelope_heights_.data();
-  int32_t k = -1;
-  for (int32_t q = 0; q < n; ++q) {
-    if (f[q] >= far_) continue;  // capped values can never be the clamped minimum
-    const int64_t hq = f[q] + static_cast<int64_t>(q) * q;
-    // Pops v[k] while the new parabola undercuts it before v[k] undercuts v[k - 1].
-    while (k > 0 && (hq - h[k]) * (v[k] - v[k - 1]) <= (h[k] - h[k - 1]) * (q - v[k])) --k;
-    ++k;
-    v[k] = q;
-    h[k] = hq;
-  }
-  if (k < 0) return;
-  int32_t j = 0;
-  const int64_t far = far_;
-  for (int32_t x = 0; x < n; ++x) {
-    while (j < k && h[j + 1] - h[j] < 2 * static_cast<int64_t>(x) * (v[j + 1] - v[j])) ++j;
-    const int64_t d = x - v[j];
-    out[stride * x] =
-        static_cast<int32_t>(std::min(h[j] - static_cast<int64_t>(v[j]) * v[j] + d * d, far));
+void EsdfIntegrator::EnvelopePass(int32_t* first, int32_t lines, size_t line_step, int32_t count,
+                                  size_t stride) const {
+  std::vector<int32_t> line(count), sites(count);
+  std::vector<int64_t> heights(count);
+  for (int32_t k = 0; k < lines; ++k) {
+    int32_t* column = first + line_step * k;
+    bool any = false;
+    for (int32_t c = 0; c < count; ++c) {
+      line[c] = column[stride * c];
+      any |= line[c] < far_;
+    }
+    if (any) Envelope(line.data(), count, far_, column, stride, sites.data(), heights.data());
   }
 }
 

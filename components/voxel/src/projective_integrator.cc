@@ -1,7 +1,6 @@
 #include "glocal/voxel/projective_integrator.h"
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
@@ -9,9 +8,9 @@
 #include <iostream>
 #include <limits>
 #include <numbers>
-#include <thread>
 #include <unordered_set>
 
+#include "glocal/common/parallel.h"
 #include "glocal/common/transform.h"
 
 namespace glocal::voxel {
@@ -384,25 +383,6 @@ class BlockSet {
   std::vector<uint8_t> flags_;
   std::unordered_set<BlockIndex, IndexHash> sparse_;
 };
-
-// Runs f(i) for i in [0, n) on `threads` threads; which thread runs which i does not matter to
-// the callers (each i owns its data).
-template <class F>
-void ParallelFor(int threads, size_t n, F&& f) {
-  const int t = static_cast<int>(std::min<size_t>(std::max(threads, 1), n));
-  if (t <= 1) {
-    for (size_t i = 0; i < n; ++i) f(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) f(i);
-  };
-  std::vector<std::jthread> pool;
-  pool.reserve(t - 1);
-  for (int k = 1; k < t; ++k) pool.emplace_back(work);
-  work();
-}
 
 }  // namespace
 

@@ -27,6 +27,18 @@ SinkResult RunChain(const TempDir& dir, const std::string& name,
   EXPECT_TRUE(summary.is_object()) << name << ": no summary.json";
   if (!summary.is_object()) return {};
   EXPECT_EQ(summary.value("result", ""), "ok") << name << ": " << summary.value("reason", "");
+  // The clock's owner saw every member leave, although the launcher's progress display (not a
+  // member) still read the clock.
+  int owners = 0;
+  for (const auto& entry : fs::directory_iterator(run_dir / "components")) {
+    if (entry.path().extension() != ".json") continue;
+    const nlohmann::json component = ReadJson(entry.path());
+    if (!component.is_object() || !component.contains("clock")) continue;
+    ++owners;
+    EXPECT_EQ(component["clock"].value("members_left", false), true)
+        << name << ": " << component["clock"].dump();
+  }
+  EXPECT_EQ(owners, 1) << name << ": one component owns the clock";
   SinkResult r;
   const nlohmann::json sink = ReadJson(run_dir / "components" / "relay_sink.json");
   EXPECT_TRUE(sink.is_object() && sink["node"].is_object()) << name << ": no relay_sink.json";

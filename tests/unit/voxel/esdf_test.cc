@@ -200,6 +200,13 @@ TEST(EsdfConfigTest, RejectsShortMaxDistanceAndNamesTheField) {
   EXPECT_NE(errors.errors()[0].message.find("2.5"), std::string::npos);
 }
 
+TEST(EsdfConfigTest, RejectsZeroThreadsAndNamesTheField) {
+  EsdfConfig config;
+  config.threads = 0;
+  const std::string text = ValidateConfig(config, "esdf").ToString();
+  EXPECT_NE(text.find("esdf.threads"), std::string::npos) << text;
+}
+
 TEST(EsdfConfigTest, RejectsNonFiniteOccupiedDistance) {
   EsdfConfig config;
   config.occupied_distance_m = std::numeric_limits<double>::quiet_NaN();
@@ -364,6 +371,39 @@ TEST(EsdfTest, SecondUpdateWithoutChangeReportsNothing) {
   for (const BlockIndex& b : tsdf.SortedBlocks()) {
     EXPECT_EQ(esdf.Find(b)->voxels(), before.Find(b)->voxels());
   }
+}
+
+TEST(EsdfTest, ThreadCountDoesNotChangeTheResult) {
+  TsdfLayer tsdf(MakeLayerConfig(0.2, 8));
+  Rng rng(5, "esdf_threads");
+  std::vector<BlockIndex> blocks;
+  for (int32_t z = 0; z < 2; ++z) {
+    for (int32_t y = 0; y < 3; ++y) {
+      for (int32_t x = 0; x < 4; ++x) blocks.emplace_back(x, y, z);
+    }
+  }
+  blocks.emplace_back(40, -7, 3);  // a second cluster
+  FillRandom(tsdf, blocks, 0.01, 0.05, rng);
+  EsdfConfig one;
+  one.threads = 1;
+  EsdfConfig three = one;
+  three.threads = 3;
+  EsdfLayer a(tsdf.config()), b(tsdf.config());
+  EXPECT_EQ(EsdfIntegrator(one).Update(tsdf, a).changed,
+            EsdfIntegrator(three).Update(tsdf, b).changed);
+  // A second update over the existing fields: the same blocks are found changed.
+  FillRandom(tsdf, {{1, 1, 0}, {3, 2, 1}}, 0.05, 0.05, rng);
+  const EsdfUpdate second_a = EsdfIntegrator(one).Update(tsdf, a);
+  const EsdfUpdate second_b = EsdfIntegrator(three).Update(tsdf, b);
+  EXPECT_EQ(second_a.changed, second_b.changed);
+  EXPECT_FALSE(second_a.changed.empty());
+  EXPECT_LT(second_a.changed.size(), blocks.size());
+  ASSERT_EQ(a.SortedBlocks(), b.SortedBlocks());
+  for (const BlockIndex& block : a.SortedBlocks()) {
+    EXPECT_EQ(a.Find(block)->voxels(), b.Find(block)->voxels());
+    EXPECT_EQ(a.Find(block)->used, b.Find(block)->used);
+  }
+  ExpectMatchesBruteForce(tsdf, b, three);
 }
 
 TEST(EsdfTest, ChangedListsExactlyTheBlocksThatChanged) {

@@ -54,6 +54,9 @@ struct ClockStats {
       0;                   // realtime: ticks at which some member had not finished the previous one
   std::string end_reason;  // "duration", "stopped", "failed", or the reason a member gave
   std::string ended_by;    // the member that ended the run early (empty: none)
+  // Every other member left before the owner stopped waiting for them (10 s after the stop
+  // tick); false: the owner's writers went away while some member may still have held loans.
+  bool members_left = false;
 };
 
 class LockstepClock {

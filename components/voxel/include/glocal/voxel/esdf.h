@@ -15,6 +15,8 @@
 // transform (Felzenszwalb & Huttenlocher 2012) on squared integer voxel distances over a dense
 // box around the blocks. Blocks farther apart than the max distance are processed in separate
 // boxes, so sparse layers cost what their clusters of blocks cost, not their bounding box.
+// Blocks and lines of the transform are split over threads, each owned by one thread: the result
+// does not depend on the thread count.
 
 #include <cstdint>
 #include <vector>
@@ -28,6 +30,7 @@ struct EsdfConfig {
   double max_distance_m = 3.0;
   double occupied_distance_m = 0.1;
   bool conservative = true;
+  int32_t threads = 2;
 
   template <class V>
   void VisitFields(V& v) {
@@ -36,6 +39,7 @@ struct EsdfConfig {
       "TSDF voxels observed with a distance at or below this are occupied");
     v("conservative", conservative,
       "also compute conservative_distance_m (unknown space counts as obstacle)");
+    v("threads", threads, "threads per update (results do not depend on it)");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -58,8 +62,8 @@ class EsdfIntegrator {
   // blocks. Both layers must have the same grid (an invariant; aborts otherwise). The result
   // depends only on the TSDF, never on the ESDF's previous content or on hash order.
   //
-  // Not thread-safe: the scratch buffers are members, reused across calls so a steady window
-  // does not reallocate; one thread uses an integrator at a time.
+  // Not thread-safe: the dense boxes are members, reused across calls so a steady window does
+  // not reallocate; one thread calls an integrator at a time.
   EsdfUpdate Update(const TsdfLayer& tsdf, EsdfLayer& esdf) const;
 
  private:
@@ -78,9 +82,10 @@ class EsdfIntegrator {
                      EsdfLayer& esdf, std::vector<BlockIndex>& changed) const;
   // In-place squared-distance transform of a grid whose cells are 0 at sites and far_ elsewhere.
   void SquaredDistanceTransform(const Box& box, std::vector<int32_t>& cells) const;
-  // 1-D lower envelope of parabolas over f[0..n) (values >= far_ are not sites), written to out
-  // with stride; values are capped at far_.
-  void Envelope(const int32_t* f, int32_t n, int32_t* out, size_t stride) const;
+  // Transforms the lines of `count` cells from cells[first + k * line_step], k < lines, along
+  // `stride` (one of the separable passes).
+  void EnvelopePass(int32_t* first, int32_t lines, size_t line_step, int32_t count,
+                    size_t stride) const;
 
   EsdfConfig config_;
 
@@ -92,9 +97,6 @@ class EsdfIntegrator {
   mutable std::vector<int32_t> optimistic_;
   mutable std::vector<int32_t> conservative_;
   mutable std::vector<VoxelState> states_;  // per voxel of the cluster's blocks
-  mutable std::vector<int32_t> line_;
-  mutable std::vector<int32_t> envelope_sites_;
-  mutable std::vector<int64_t> envelope_heights_;
 };
 
 }  // namespace glocal::voxel
