@@ -1,6 +1,7 @@
 #include "glocal/planning/explorer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iomanip>
 #include <iterator>
@@ -308,8 +309,15 @@ ExplorerOutput Explorer::Step(const ExplorerInput& input, const MapQuery& map) {
 }
 
 ExplorerOutput Explorer::Local(const ExplorerInput& input, const MapQuery& map) {
+  // Gains are evaluated on several threads (LocalPlanner::UpdateGains): counted atomically, added
+  // to the stats when this step returns.
+  struct Count {
+    std::atomic<uint64_t> n{0};
+    uint64_t& total;
+    ~Count() { total += n.load(); }
+  } evaluations{.total = stats_.gain_evaluations};
   const GainFunction gain = [&](const Eigen::Vector3d& p, double yaw) {
-    ++stats_.gain_evaluations;
+    evaluations.n.fetch_add(1, std::memory_order_relaxed);
     return gain_.Evaluate(map, p, yaw);
   };
   local_.Expand(map, gain);

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <utility>
 
+#include "glocal/common/parallel.h"
 #include "glocal/common/result.h"
 #include "glocal/common/transform.h"
 
@@ -389,6 +390,8 @@ void LocalPlannerConfig::Validate(ConfigErrors& e) const {
   e.Check(max_rewiring_iterations >= 0, "max_rewiring_iterations", max_rewiring_iterations,
           "must be >= 0");
   e.Check(samples_per_step >= 1, "samples_per_step", samples_per_step, "must be >= 1");
+  e.Check(gain_threads >= 1 && gain_threads <= 64, "gain_threads", gain_threads,
+          "must be in [1, 64]");
   e.Check(std::isfinite(max_edge_elevation_deg) && max_edge_elevation_deg > 0.0 &&
               max_edge_elevation_deg <= 90.0,
           "max_edge_elevation_deg", max_edge_elevation_deg, "must be in (0, 90]");
@@ -514,10 +517,12 @@ bool LocalPlanner::Sample(ViewpointGraph& graph, const MapQuery& map, const Gain
 void LocalPlanner::UpdateGains(const GainFunction& gain) {
   ViewpointGraph& graph = MutableGraph();
   const double root_yaw = graph.viewpoint(graph.root()).yaw;
+  std::vector<ViewpointGain> gains(graph.size());
+  ParallelFor(config_.gain_threads, graph.size(), [&](size_t v) {
+    if (v != graph.root()) gains[v] = gain(graph.viewpoint(v).position_O, root_yaw);
+  });
   for (ViewpointId v = 0; v < graph.size(); ++v) {
-    if (v == graph.root()) continue;
-    const ViewpointGain g = gain(graph.viewpoint(v).position_O, root_yaw);
-    graph.SetGain(v, g.voxels, g.yaw);
+    if (v != graph.root()) graph.SetGain(v, gains[v].voxels, gains[v].yaw);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -430,6 +431,36 @@ TEST(LocalPlannerTest, NextTargetIsTheBestRootChildAndFlagsBacktracking) {
   EXPECT_EQ(back->id, old_root);
   EXPECT_TRUE(back->backtracks);
   EXPECT_DEATH(planner.Advance(planner.graph().root()), "not a neighbour of the root");
+}
+
+TEST(LocalPlannerTest, UpdateGainsDoesNotDependOnTheThreadCount) {
+  const test::FakeMap map = Room();
+  LocalPlannerConfig one;
+  one.gain_threads = 1;
+  LocalPlannerConfig three = one;
+  three.gain_threads = 3;
+  LocalPlanner a(one, 5), b(three, 5);
+  a.Reset(Vector3d::Zero(), 0.0);
+  b.Reset(Vector3d::Zero(), 0.0);
+  for (int i = 0; i < 20; ++i) {
+    a.Expand(map, GainRisingWithX);
+    b.Expand(map, GainRisingWithX);
+  }
+  ASSERT_GT(a.graph().size(), 10u);
+  ASSERT_EQ(a.graph().size(), b.graph().size());
+  std::atomic<int> calls{0};
+  const GainFunction rated = [&calls](const Vector3d& p, double yaw) {
+    calls.fetch_add(1);
+    return ViewpointGain{p.squaredNorm() + 3.0 * std::abs(p.y()), yaw + p.x()};
+  };
+  a.UpdateGains(rated);
+  EXPECT_EQ(calls.load(), static_cast<int>(a.graph().size()) - 1);  // every viewpoint but the root
+  b.UpdateGains(rated);
+  for (ViewpointId v = 0; v < a.graph().size(); ++v) {
+    EXPECT_EQ(a.graph().viewpoint(v).gain_voxels, b.graph().viewpoint(v).gain_voxels) << v;
+    EXPECT_EQ(a.graph().viewpoint(v).yaw, b.graph().viewpoint(v).yaw) << v;
+  }
+  EXPECT_NE(a.graph().viewpoint(1).gain_voxels, a.graph().viewpoint(2).gain_voxels);
 }
 
 TEST(LocalPlannerTest, ExhaustedComparesGainVolumeWithTheThreshold) {

@@ -16,6 +16,7 @@ struct ViewpointGain {
 };
 
 // The gain of a viewpoint at p_O; yaw_hint is where the robot looks now (yaws are tried from it).
+// It must be safe to call from several threads at once (LocalPlanner::UpdateGains does).
 using GainFunction = std::function<ViewpointGain(const Eigen::Vector3d& p_O, double yaw_hint)>;
 
 }  // namespace glocal::planning

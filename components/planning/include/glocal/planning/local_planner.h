@@ -175,6 +175,9 @@ struct LocalPlannerConfig {
   // Samples per Expand call. The node expands once per 0.1 s step: 10 is 100 samples per
   // second of sim time, where the original drew as many as its loop could.
   int32_t samples_per_step = 10;
+  // Threads that recompute the viewpoints' gains (UpdateGains) side by side; the gains do not
+  // depend on it.
+  int32_t gain_threads = 2;
 
   template <class V>
   void VisitFields(V& v) {
@@ -196,6 +199,8 @@ struct LocalPlannerConfig {
     v("termination_gain_m3", termination_gain_m3,
       "local planning is exhausted when no viewpoint sees more unknown volume than this");
     v("samples_per_step", samples_per_step, "samples drawn per Expand call");
+    v("gain_threads", gain_threads,
+      "threads recomputing gains after the map changed (results do not depend on it)");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -238,7 +243,8 @@ class LocalPlanner {
   // succeeds; it gets its gain and yaw from `gain` (the hint: the root's yaw).
   void Expand(const MapQuery& map, const GainFunction& gain);
 
-  // Recomputes every viewpoint's gain and yaw but the root's (after the map changed).
+  // Recomputes every viewpoint's gain and yaw but the root's (after the map changed), calling
+  // `gain` from gain_threads threads at once.
   void UpdateGains(const GainFunction& gain);
 
   // Removes every edge with an end farther than sampling_range_m from the root or no longer
