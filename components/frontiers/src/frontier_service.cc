@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 
+#include "glocal/common/parallel.h"
 #include "glocal/frontiers/submap_frontiers.h"
 #include "glocal/voxel/queries.h"
 
@@ -81,17 +83,24 @@ FrontierService::FrontierService(const FrontiersConfig& config)
 Status FrontierService::AddSubmap(const voxel::Submap& submap) {
   if (tracker_.submaps().contains(submap.id))
     return Error{"submap " + std::to_string(submap.id) + " was added before"};
-  auto t0 = std::chrono::steady_clock::now();
-  SubmapFrontiers frontiers = ComputeSubmapFrontiers(submap, config_.tracker.candidates);
-  stats_.candidates_ms += MsSince(t0);
-  t0 = std::chrono::steady_clock::now();
+  // The candidates and the ESDF with its skeleton do not depend on each other: side by side.
+  std::optional<SubmapFrontiers> frontiers;
   voxel::EsdfLayer esdf(submap.tsdf.config());
-  esdf_.Update(submap.tsdf, esdf);
-  stats_.esdf_ms += MsSince(t0);
-  t0 = std::chrono::steady_clock::now();
-  SkeletonGraph skeleton = BuildSkeleton(esdf, config_.skeleton);
-  stats_.skeleton_ms += MsSince(t0);
-  if (Status s = tracker_.AddSubmap(std::move(frontiers)); !s.ok()) return s;
+  SkeletonGraph skeleton;
+  ParallelFor(2, 2, [&](size_t task) {
+    auto t0 = std::chrono::steady_clock::now();
+    if (task == 0) {
+      frontiers = ComputeSubmapFrontiers(submap, config_.tracker.candidates);
+      stats_.candidates_ms += MsSince(t0);
+      return;
+    }
+    esdf_.Update(submap.tsdf, esdf);
+    stats_.esdf_ms += MsSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    skeleton = BuildSkeleton(esdf, config_.skeleton);
+    stats_.skeleton_ms += MsSince(t0);
+  });
+  if (Status s = tracker_.AddSubmap(std::move(*frontiers)); !s.ok()) return s;
   stats_.skeleton_vertices += skeleton.num_vertices();
   stats_.skeleton_edges += skeleton.num_edges();
   skeletons_.emplace(submap.id, std::move(skeleton));

@@ -7,6 +7,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "glocal/common/parallel.h"
+
 namespace glocal::submaps {
 namespace {
 
@@ -40,10 +42,6 @@ std::pair<voxel::VoxelIndex, voxel::VoxelIndex> CandidateVoxels(const voxel::Gri
 }  // namespace
 
 // Blocks written during one Update, with whether each existed before it.
-struct LocalArea::Touched {
-  std::unordered_map<voxel::BlockIndex, bool, voxel::IndexHash> existed_before;
-};
-
 void LocalAreaConfig::Validate(ConfigErrors& e) const {
   e.Check(std::isfinite(reintegrate_translation_m) && reintegrate_translation_m >= 0.0,
           "reintegrate_translation_m", reintegrate_translation_m, "must be finite and >= 0");
@@ -54,6 +52,7 @@ void LocalAreaConfig::Validate(ConfigErrors& e) const {
           window_margin_m, "must be finite and >= 0");
   e.Check(std::isfinite(occupied_distance_m), "occupied_distance_m", occupied_distance_m,
           "must be finite");
+  e.Check(threads >= 1 && threads <= 64, "threads", threads, "must be in [1, 64]");
 }
 
 LocalArea::LocalArea(const voxel::LayerConfig& layer, const LocalAreaConfig& config)
@@ -132,93 +131,128 @@ Result<LocalAreaUpdate> LocalArea::Update(std::span<const voxel::BlockIndex> win
     update.deintegrated.push_back(id);
   }
 
-  Touched touched;
-  for (uint32_t id : update.deintegrated) {
-    Apply(id, merged_.at(id), *submaps(id), -1, touched);
-    merged_.erase(id);
-  }
+  std::vector<Op> ops;
+  for (uint32_t id : update.deintegrated) ops.push_back({id, merged_.at(id), submaps(id), -1});
   for (uint32_t id : update.reintegrated) {
-    const ProcessedSubmap& submap = *submaps(id);
-    Apply(id, merged_.at(id), submap, -1, touched);
-    Apply(id, poses.at(id), submap, +1, touched);
-    merged_[id] = poses.at(id);
+    ops.push_back({id, merged_.at(id), submaps(id), -1});
+    ops.push_back({id, poses.at(id), submaps(id), +1});
   }
-  for (uint32_t id : update.integrated) {
-    Apply(id, poses.at(id), *submaps(id), +1, touched);
-    merged_.emplace(id, poses.at(id));
-  }
-
-  for (const auto& [block, existed] : touched.existed_before) {
-    if (layer_.Find(block) != nullptr) {
-      update.changed_blocks.push_back(block);
-    } else if (existed) {
-      update.removed_blocks.push_back(block);
-    }
-  }
-  std::sort(update.changed_blocks.begin(), update.changed_blocks.end(), voxel::IndexLess);
-  std::sort(update.removed_blocks.begin(), update.removed_blocks.end(), voxel::IndexLess);
+  for (uint32_t id : update.integrated) ops.push_back({id, poses.at(id), submaps(id), +1});
+  Apply(ops, update);
+  for (uint32_t id : update.deintegrated) merged_.erase(id);
+  for (uint32_t id : update.reintegrated) merged_[id] = poses.at(id);
+  for (uint32_t id : update.integrated) merged_.emplace(id, poses.at(id));
   return update;
 }
 
-void LocalArea::Apply(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSubmap& submap, int sign,
-                      Touched& touched) {
+void LocalArea::Apply(const std::vector<Op>& ops, LocalAreaUpdate& update) {
   const voxel::Grid& grid = layer_.grid();
   const int32_t vps = grid.voxels_per_side();
-  const OdomToSubmap to_M(T_O_M);
-  for (const auto& [b_M, bits] : submap.observed) {
-    const voxel::TsdfBlock* source = submap.submap.tsdf.Find(b_M);
-    if (source == nullptr) {
-      Die("local area: observed block of submap " + std::to_string(id) +
-          " is missing from its TSDF");
-    }
-    const auto [lo, hi] = CandidateVoxels(grid, T_O_M, b_M);
-    const voxel::VoxelIndex first_M = b_M * vps;
-    const voxel::BlockIndex block_lo = grid.BlockOf(lo);
-    const voxel::BlockIndex block_hi = grid.BlockOf(hi);
-    for (int32_t bz = block_lo.z(); bz <= block_hi.z(); ++bz) {
-      for (int32_t by = block_lo.y(); by <= block_hi.y(); ++by) {
-        for (int32_t bx = block_lo.x(); bx <= block_hi.x(); ++bx) {
-          const voxel::BlockIndex b_O(bx, by, bz);
-          const voxel::VoxelIndex first_O = b_O * vps;
-          const voxel::VoxelIndex from = lo.cwiseMax(first_O);
-          const voxel::VoxelIndex to = hi.cwiseMin(first_O + voxel::VoxelIndex::Constant(vps - 1));
-          voxel::TsdfBlock* target = layer_.Find(b_O);
-          bool written = false;
-          for (int32_t z = from.z(); z <= to.z(); ++z) {
-            for (int32_t y = from.y(); y <= to.y(); ++y) {
-              for (int32_t x = from.x(); x <= to.x(); ++x) {
-                const voxel::VoxelIndex v_O(x, y, z);
-                const voxel::VoxelIndex local_M = grid.VoxelOf(to_M(grid.Center(v_O))) - first_M;
-                if ((local_M.array() < 0).any() || (local_M.array() >= vps).any()) continue;
-                const int32_t linear_M = grid.Linear(local_M);
-                if (!bits.test(linear_M)) continue;
-                if (target == nullptr) {
-                  if (sign < 0) {
-                    Die("local area: removing submap " + std::to_string(id) +
-                        " from a block the local area does not hold");
-                  }
-                  touched.existed_before.try_emplace(b_O, false);
-                  target = &layer_.Allocate(b_O);
-                } else if (!written) {
-                  touched.existed_before.try_emplace(b_O, true);
-                }
-                written = true;
-                voxel::TsdfVoxel& voxel = target->at(grid.Linear(v_O - first_O));
-                const bool was_observed = voxel.observed();
-                local_map_detail::Accumulate(voxel, source->at(linear_M), sign);
-                if (voxel.observations < 0 ||
-                    (!voxel.observed() && (voxel.weight != 0 || voxel.weighted_distance != 0))) {
-                  Die("local area: removing submap " + std::to_string(id) +
-                      " left a voxel with negative or orphaned sums");
-                }
-                target->used +=
-                    static_cast<int32_t>(voxel.observed()) - static_cast<int32_t>(was_observed);
-              }
-            }
+
+  // Which submap blocks reach which local-area block (candidate boxes), in the ops' order.
+  struct Contribution {
+    size_t op;
+    const voxel::TsdfBlock* source;
+    const ObservedBits* bits;
+    voxel::VoxelIndex first_M, lo, hi;
+  };
+  std::unordered_map<voxel::BlockIndex, std::vector<Contribution>, voxel::IndexHash> into;
+  for (size_t k = 0; k < ops.size(); ++k) {
+    const Op& op = ops[k];
+    for (const auto& [b_M, bits] : op.submap->observed) {
+      const voxel::TsdfBlock* source = op.submap->submap.tsdf.Find(b_M);
+      if (source == nullptr) {
+        Die("local area: observed block of submap " + std::to_string(op.id) +
+            " is missing from its TSDF");
+      }
+      const auto [lo, hi] = CandidateVoxels(grid, op.T_O_M, b_M);
+      const voxel::BlockIndex block_lo = grid.BlockOf(lo);
+      const voxel::BlockIndex block_hi = grid.BlockOf(hi);
+      for (int32_t bz = block_lo.z(); bz <= block_hi.z(); ++bz) {
+        for (int32_t by = block_lo.y(); by <= block_hi.y(); ++by) {
+          for (int32_t bx = block_lo.x(); bx <= block_hi.x(); ++bx) {
+            into[voxel::BlockIndex(bx, by, bz)].push_back({k, source, &bits, b_M * vps, lo, hi});
           }
-          if (written && target->used == 0) layer_.Remove(b_O);
         }
       }
+    }
+  }
+
+  // Every block is allocated here (the threads below only write into their own) and kept
+  // allocated while it is emptied and refilled: a block whose voxels are all unobserved holds
+  // only zero sums (checked below), exactly what a newly allocated one holds.
+  struct Target {
+    voxel::BlockIndex index;
+    voxel::TsdfBlock* block;
+    bool existed;
+    bool written = false;
+  };
+  std::vector<Target> targets;
+  targets.reserve(into.size());
+  for (const auto& [b_O, contributions] : into) {
+    voxel::TsdfBlock* block = layer_.Find(b_O);
+    const bool existed = block != nullptr;
+    if (!existed) block = &layer_.Allocate(b_O);
+    targets.push_back({b_O, block, existed});
+  }
+  std::sort(targets.begin(), targets.end(),
+            [](const Target& a, const Target& b) { return voxel::IndexLess(a.index, b.index); });
+
+  std::vector<OdomToSubmap> to_M;
+  to_M.reserve(ops.size());
+  for (const Op& op : ops) to_M.emplace_back(op.T_O_M);
+  ParallelFor(config_.threads, targets.size(), [&](size_t t) {
+    Target& target = targets[t];
+    const voxel::VoxelIndex first_O = target.index * vps;
+    // Whether the block exists at this point of the sequence: a submap's removal may empty it,
+    // a later merge may fill it again.
+    bool present = target.existed;
+    for (const Contribution& c : into.at(target.index)) {
+      const Op& op = ops[c.op];
+      const voxel::VoxelIndex from = c.lo.cwiseMax(first_O);
+      const voxel::VoxelIndex to = c.hi.cwiseMin(first_O + voxel::VoxelIndex::Constant(vps - 1));
+      bool written = false;
+      for (int32_t z = from.z(); z <= to.z(); ++z) {
+        for (int32_t y = from.y(); y <= to.y(); ++y) {
+          for (int32_t x = from.x(); x <= to.x(); ++x) {
+            const voxel::VoxelIndex v_O(x, y, z);
+            const voxel::VoxelIndex local_M =
+                grid.VoxelOf(to_M[c.op](grid.Center(v_O))) - c.first_M;
+            if ((local_M.array() < 0).any() || (local_M.array() >= vps).any()) continue;
+            const int32_t linear_M = grid.Linear(local_M);
+            if (!c.bits->test(linear_M)) continue;
+            if (!present && op.sign < 0) {
+              Die("local area: removing submap " + std::to_string(op.id) +
+                  " from a block the local area does not hold");
+            }
+            present = true;
+            written = true;
+            voxel::TsdfVoxel& voxel = target.block->at(grid.Linear(v_O - first_O));
+            const bool was_observed = voxel.observed();
+            local_map_detail::Accumulate(voxel, c.source->at(linear_M), op.sign);
+            if (voxel.observations < 0 ||
+                (!voxel.observed() && (voxel.weight != 0 || voxel.weighted_distance != 0))) {
+              Die("local area: removing submap " + std::to_string(op.id) +
+                  " left a voxel with negative or orphaned sums");
+            }
+            target.block->used +=
+                static_cast<int32_t>(voxel.observed()) - static_cast<int32_t>(was_observed);
+          }
+        }
+      }
+      if (written && target.block->used == 0) present = false;
+      target.written |= written;
+    }
+  });
+
+  for (const Target& target : targets) {
+    const bool empty = target.block->used == 0;
+    if (empty) layer_.Remove(target.index);
+    if (!target.written) continue;
+    if (!empty) {
+      update.changed_blocks.push_back(target.index);
+    } else if (target.existed) {
+      update.removed_blocks.push_back(target.index);
     }
   }
 }

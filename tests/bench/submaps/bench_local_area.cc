@@ -7,9 +7,9 @@
 //                              removed; N submaps in the collection, R % of the copies stacked
 //                              at the window region (revisits). Index upkeep is not timed here
 //                              (see BM_IndexInsertRemove)
-//   BM_LocalAreaRemerge/N      the burst after a pose-graph optimization: every merged submap
+//   BM_LocalAreaRemerge/N/T    the burst after a pose-graph optimization: every merged submap
 //                              moved by 0.3 m (poses alternate between two sets, both indexed
-//                              beforehand), so each Update re-merges all of them
+//                              beforehand), so each Update re-merges all of them; on T threads
 //   BM_QueryLocalArea/N        StateAt on a fixed set of points in the window's blocks, on the
 //   BM_QuerySubmaps/N          merged layer vs asking the index and every submap (SubmapQuery)
 //   BM_IndexInsertRemove/N     voxel::SpatialIndex::Insert + Remove of one submap, N indexed
@@ -199,7 +199,9 @@ BENCHMARK(BM_LocalAreaUpdate)
 void BM_LocalAreaRemerge(benchmark::State& state) {
   const Mission& m = GetMission(state.range(0), 10);
   const std::vector<voxel::BlockIndex> window = m.Window(m.num_real - 1);
-  LocalArea area(Layer(), LocalAreaConfig{});
+  LocalAreaConfig config;
+  config.threads = static_cast<int32_t>(state.range(1));
+  LocalArea area(Layer(), config);
   if (!area.Update(window, m.poses, m.lookup, *m.index).ok()) Fail("first update failed");
   int64_t k = 0;
   double remerged = 0.0;
@@ -217,11 +219,10 @@ void BM_LocalAreaRemerge(benchmark::State& state) {
   state.counters["remerged_per_step"] = remerged / static_cast<double>(k);
 }
 BENCHMARK(BM_LocalAreaRemerge)
-    ->ArgName("submaps")
-    ->Arg(10)
-    ->Arg(100)
-    ->Arg(500)
+    ->ArgNames({"submaps", "threads"})
+    ->ArgsProduct({{10, 100, 500}, {1, 2}})
     ->Iterations(4)
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 // Points spread uniformly over the newest window's blocks (fixed seed).

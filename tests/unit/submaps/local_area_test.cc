@@ -129,6 +129,10 @@ TEST(LocalArea, AnySequenceEqualsAFreshMergeOfTheCurrentSet) {
                                    {{6, n + 7}, 3}, {{5, 6}, 0}, {{7, 8}, 2}, {{7, 8}, 5}};
   voxel::SpatialIndex index(voxel::SpatialIndexConfig{});
   LocalArea area(MazeLayer(), LocalAreaConfig{});
+  ASSERT_GT(LocalAreaConfig{}.threads, 1);
+  LocalAreaConfig one_thread;
+  one_thread.threads = 1;
+  LocalArea serial(MazeLayer(), one_thread);  // the same steps on one thread
   size_t integrated = 0, deintegrated = 0, reintegrated = 0, kept_old_pose = 0;
   for (size_t k = 0; k < steps.size(); ++k) {
     SCOPED_TRACE("step " + std::to_string(k));
@@ -138,6 +142,11 @@ TEST(LocalArea, AnySequenceEqualsAFreshMergeOfTheCurrentSet) {
     const voxel::TsdfLayer before = area.layer();
     const Result<LocalAreaUpdate> update = area.Update(window, poses, c.Lookup(), index);
     ASSERT_TRUE(update.ok()) << update.reason();
+    const Result<LocalAreaUpdate> serial_update = serial.Update(window, poses, c.Lookup(), index);
+    ASSERT_TRUE(serial_update.ok()) << serial_update.reason();
+    EXPECT_EQ(update->changed_blocks, serial_update->changed_blocks);
+    EXPECT_EQ(update->removed_blocks, serial_update->removed_blocks);
+    ExpectSameLayer(area.layer(), serial.layer());
     integrated += update->integrated.size();
     deintegrated += update->deintegrated.size();
     reintegrated += update->reintegrated.size();

@@ -42,6 +42,9 @@ struct LocalAreaConfig {
   double window_margin_m = 0.0;
   // Occupied at or below this merged TSDF distance (one voxel in the original).
   double occupied_distance_m = 0.2;
+  // Local-area blocks are split over threads, each block owned by one thread: the layer does
+  // not depend on it.
+  int32_t threads = 2;
 
   template <class V>
   void VisitFields(V& v) {
@@ -53,6 +56,7 @@ struct LocalAreaConfig {
       "merge submaps within this distance of the sliding window's blocks");
     v("occupied_distance_m", occupied_distance_m,
       "a voxel is occupied at or below this TSDF distance, free above");
+    v("threads", threads, "threads merging submaps (results do not depend on it)");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -98,10 +102,15 @@ class LocalArea : public LocalMapView {
   bool Observed(const Eigen::Vector3d& p_O) const override;
 
  private:
-  struct Touched;
-  // Adds (sign +1) or subtracts (sign -1) the submap's contributions at pose T_O_M.
-  void Apply(uint32_t id, const Pose4Dof& T_O_M, const ProcessedSubmap& submap, int sign,
-             Touched& touched);
+  // Adds (sign +1) or subtracts (sign -1) a submap's contributions at pose T_O_M.
+  struct Op {
+    uint32_t id;
+    Pose4Dof T_O_M;
+    const ProcessedSubmap* submap;
+    int sign;
+  };
+  // Applies the ops in their order and records the blocks they changed or freed.
+  void Apply(const std::vector<Op>& ops, LocalAreaUpdate& update);
   bool Moved(const Pose4Dof& from, const Pose4Dof& to) const;
 
   LocalAreaConfig config_;
