@@ -41,7 +41,6 @@ std::pair<voxel::VoxelIndex, voxel::VoxelIndex> CandidateVoxels(const voxel::Gri
 
 }  // namespace
 
-// Blocks written during one Update, with whether each existed before it.
 void LocalAreaConfig::Validate(ConfigErrors& e) const {
   e.Check(std::isfinite(reintegrate_translation_m) && reintegrate_translation_m >= 0.0,
           "reintegrate_translation_m", reintegrate_translation_m, "must be finite and >= 0");
