@@ -117,6 +117,7 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
   uint64_t steps = 0;
   double step_wall_total_s = 0.0;
   double step_wall_max_s = 0.0;
+  double ack_wait_total_s = 0.0;  // in FinishStep: the readers' acknowledgments, then StepDone
   for (;;) {
     auto tick = (*member)->NextTick(stop);
     if (!tick.ok()) {
@@ -129,13 +130,15 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
       status = Error{component + " step " + std::to_string((*tick)->step) + ": " + s.reason()};
       break;
     }
-    const double wall = std::chrono::duration<double>(SteadyClock::now() - started).count();
+    const auto computed = SteadyClock::now();
+    const double wall = std::chrono::duration<double>(computed - started).count();
     step_wall_total_s += wall;
     step_wall_max_s = std::max(step_wall_max_s, wall);
     if (Status s = (*member)->FinishStep(**tick, ack_timeout, (*node)->EndRunRequest()); !s.ok()) {
       status = s;
       break;
     }
+    ack_wait_total_s += std::chrono::duration<double>(SteadyClock::now() - computed).count();
     ++steps;
   }
   if (!status.ok()) clock_stop.request_stop();
@@ -152,6 +155,7 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
       {"ticks_skipped", (*member)->ticks_skipped()},
       {"step_wall_s_total", step_wall_total_s},
       {"step_wall_ms_max", step_wall_max_s * 1e3},
+      {"ack_wait_s_total", ack_wait_total_s},
       {"node", (*node)->Summary()},
       {"resources", ResourceUsage(options.own_process)},
   };
@@ -163,7 +167,12 @@ Status RunComponent(const Mission& mission, const std::string& component, const 
                         {"late_steps", stats.late_steps},
                         {"end_reason", stats.end_reason},
                         {"ended_by", stats.ended_by},
-                        {"members_left", stats.members_left}};
+                        {"members_left", stats.members_left},
+                        {"step_wall_ms",
+                         {{"p50", stats.step_ms_p50},
+                          {"p90", stats.step_ms_p90},
+                          {"p99", stats.step_ms_p99},
+                          {"max", stats.step_ms_max}}}};
   }
   if (!options.run_dir.empty()) {
     WriteJson(options.run_dir / "components" / (component + ".json"), summary);

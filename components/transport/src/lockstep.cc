@@ -5,6 +5,7 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -230,7 +231,9 @@ Status LockstepClock::Run(std::stop_token stop) {
     // member published in the requesting step (a final status, the collision) is consumed.
     std::optional<uint64_t> final_step;
     std::map<std::string, std::string> requests;
+    std::vector<double> step_ms;
     for (uint64_t step = 0; step < d.options.steps && !stop.stop_requested(); ++step) {
+      const auto step_start = Clock::now();
       if (!d.options.lockstep) {
         const auto due =
             run_start + std::chrono::duration_cast<Clock::duration>(
@@ -251,11 +254,22 @@ Status LockstepClock::Run(std::stop_token stop) {
       }
       d.completed.store(step + 1);
       ++stats_.steps;
+      if (d.options.lockstep) step_ms.push_back(SecondsSince(step_start) * 1e3);
       if (!final_step && !d.end_requests.empty()) {
         final_step = step + 1;
         requests = d.end_requests;
       }
       if (final_step && step >= *final_step) break;
+    }
+    if (!step_ms.empty()) {
+      std::sort(step_ms.begin(), step_ms.end());
+      const auto rank = [&](double q) {
+        return step_ms[std::min(step_ms.size() - 1, static_cast<size_t>(q * step_ms.size()))];
+      };
+      stats_.step_ms_p50 = rank(0.5);
+      stats_.step_ms_p90 = rank(0.9);
+      stats_.step_ms_p99 = rank(0.99);
+      stats_.step_ms_max = step_ms.back();
     }
     // The first member in name order decides the reason when several ask in the same step.
     if (!requests.empty()) {

@@ -37,6 +37,14 @@ SinkResult RunChain(const TempDir& dir, const std::string& name,
     ++owners;
     EXPECT_EQ(component["clock"].value("members_left", false), true)
         << name << ": " << component["clock"].dump();
+    // The step wall-time percentiles are ordered and positive.
+    const nlohmann::json& ms = component["clock"]["step_wall_ms"];
+    EXPECT_TRUE(ms.is_object()) << component["clock"].dump();
+    if (!ms.is_object()) continue;
+    EXPECT_GT(ms.value("p50", 0.0), 0.0);
+    EXPECT_LE(ms.value("p50", 0.0), ms.value("p90", 0.0));
+    EXPECT_LE(ms.value("p90", 0.0), ms.value("p99", 0.0));
+    EXPECT_LE(ms.value("p99", 0.0), ms.value("max", 0.0));
   }
   EXPECT_EQ(owners, 1) << name << ": one component owns the clock";
   SinkResult r;

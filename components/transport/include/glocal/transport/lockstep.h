@@ -57,6 +57,9 @@ struct ClockStats {
   // Every other member left before the owner stopped waiting for them (10 s after the stop
   // tick); false: the owner's writers went away while some member may still have held loans.
   bool members_left = false;
+  // Wall time per lockstep step, tick to the last StepDone (percentiles over the run's steps,
+  // nearest rank): the spread shows whether the run is limited by every step or by bursts.
+  double step_ms_p50 = 0.0, step_ms_p90 = 0.0, step_ms_p99 = 0.0, step_ms_max = 0.0;
 };
 
 class LockstepClock {
