@@ -2,8 +2,8 @@
 
 // Parallel loops whose results cannot depend on the thread count or on scheduling: every index
 // owns the data it writes, so which thread runs it does not matter. Threads are started per call
-// and joined before it returns (a call costs tens of microseconds, nothing spins between calls:
-// on a robot's few cores, idle workers must not take time from the other processes).
+// and joined before it returns, so no idle worker spins between calls: on a robot's few cores it
+// would take time from the other processes.
 
 #include <algorithm>
 #include <atomic>
