@@ -463,6 +463,8 @@ void Explorer::Avoid(const Eigen::Vector3d& p_O) {
 void Explorer::Count(const FollowDecision& d) {
   stats_.waypoint_repairs += d.repaired;
   if (d.squeezed) ++stats_.squeezed_steps;
+  if (d.detoured) ++stats_.detours;
+  stats_.detour_expansions += d.detour_expansions;
 }
 
 ExplorerOutput Explorer::Follow(const ExplorerInput& input, const MapQuery& map) {

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "glocal/common/result.h"
+#include "glocal/planning/window_search.h"
 
 namespace glocal::planning {
 
@@ -21,6 +22,13 @@ void PathFollowerConfig::Validate(ConfigErrors& e) const {
           "squeeze_radius_m", squeeze_radius_m, "must be finite and in [0, robot_radius_m]");
   e.Check(std::isfinite(repair_distance_m) && repair_distance_m >= 0.0, "repair_distance_m",
           repair_distance_m, "must be finite and >= 0");
+  e.Check(std::isfinite(detour_reach_m) && detour_reach_m >= 0.0, "detour_reach_m", detour_reach_m,
+          "must be finite and >= 0");
+  e.Check(detour_reach_m == 0.0 || squeeze_radius_m > 0.0, "squeeze_radius_m", squeeze_radius_m,
+          "must be > 0 with detours (detour_reach_m > 0): detours clear it");
+  e.Check(detour_max_expansions >= 1, "detour_max_expansions", detour_max_expansions,
+          "must be >= 1");
+  e.Check(max_detours >= 0, "max_detours", max_detours, "must be >= 0");
 }
 
 namespace {
@@ -70,8 +78,10 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
   if (config_.repair_distance_m > 0.0) {
     // A voxel to spare: a segment's end balls are inflated by up to a quarter voxel.
     const double repair_below = config_.robot_radius_m + map.grid().voxel_size();
-    for (Eigen::Vector3d& p : points_O) {
-      if (map.WindowDistance(p) && !map.SphereTraversable(p, repair_below)) {
+    for (size_t i = 0; i < points_O.size(); ++i) {
+      Eigen::Vector3d& p = points_O[i];
+      if (!waypoints_[i].detour && map.WindowDistance(p) &&
+          !map.SphereTraversable(p, repair_below)) {
         p = SafestNearby(map, p, config_.repair_distance_m);
         ++repaired;
       }
@@ -117,16 +127,7 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
       squeezed = true;
     }
     if (target == points_O.size()) {
-      // Where and how close to an obstacle, for the log.
-      const std::string why =
-          "the window sees an obstacle on the way to every remaining waypoint (the next at " +
-          Describe(points_O[first], map) + ", " + std::to_string(points_O.size() - first) +
-          " left; the robot at " + Describe(robot_O, map) + ")";
-      return {.state = FollowState::kBlocked,
-              .target_O = points_O[first],
-              .waypoint_O = resolved_O[first],
-              .reason = why,
-              .repaired = repaired};
+      return Blocked(robot_O, points_O, resolved_O, first, repaired, submap_poses, map);
     }
   }
   skipped_ += target - first;
@@ -138,6 +139,62 @@ FollowDecision PathFollower::Update(const Eigen::Vector3d& robot_O,
           .reason = "",
           .repaired = repaired,
           .squeezed = squeezed};
+}
+
+FollowDecision PathFollower::Blocked(const Eigen::Vector3d& robot_O,
+                                     const std::vector<Eigen::Vector3d>& points_O,
+                                     const std::vector<Eigen::Vector3d>& resolved_O, size_t first,
+                                     size_t repaired,
+                                     const std::map<uint32_t, Pose4Dof>& submap_poses,
+                                     const MapQuery& map) {
+  uint64_t expansions = 0;
+  if (config_.detour_reach_m > 0.0 && detours_ < config_.max_detours) {
+    // Every remaining waypoint where its submap puts it, with the path's length on from it.
+    std::vector<DetourGoal> goals(points_O.size() - first);
+    for (size_t j = points_O.size(); j-- > first;) {
+      const size_t k = j - first;
+      goals[k].p_O = resolved_O[j];
+      if (j + 1 < points_O.size()) {
+        goals[k].cost_after_m =
+            goals[k + 1].cost_after_m + (resolved_O[j + 1] - resolved_O[j]).norm();
+      }
+    }
+    const DetourSearch search = FindDetour(map, robot_O, goals,
+                                           {.radius_m = config_.squeeze_radius_m,
+                                            .comfort_m = config_.robot_radius_m,
+                                            .reach_m = config_.detour_reach_m,
+                                            .max_expansions = config_.detour_max_expansions});
+    expansions = search.expansions;
+    if (search.detour) {
+      // The detour, then the waypoint it reaches (flown to if it is in reach from there, else
+      // passed by the next detour, which starts in its reach and is empty) and the rest.
+      ++detours_;
+      std::vector<PathWaypoint> waypoints;
+      for (const Eigen::Vector3d& p : search.detour->points_O) {
+        waypoints.push_back({.submap_id = std::nullopt, .p = p, .detour = true});
+      }
+      const size_t keep_from = first + search.detour->goal + (waypoints.empty() ? 1 : 0);
+      waypoints.insert(waypoints.end(), waypoints_.begin() + static_cast<std::ptrdiff_t>(keep_from),
+                       waypoints_.end());
+      waypoints_ = std::move(waypoints);
+      FollowDecision d = Update(robot_O, submap_poses, map);
+      d.repaired += repaired;
+      d.detoured = true;
+      d.detour_expansions += expansions;
+      return d;
+    }
+  }
+  // Where and how close to an obstacle, for the log.
+  const std::string why =
+      "the window sees an obstacle on the way to every remaining waypoint (the next at " +
+      Describe(points_O[first], map) + ", " + std::to_string(points_O.size() - first) +
+      " left; the robot at " + Describe(robot_O, map) + ")";
+  return {.state = FollowState::kBlocked,
+          .target_O = points_O[first],
+          .waypoint_O = resolved_O[first],
+          .reason = why,
+          .repaired = repaired,
+          .detour_expansions = expansions};
 }
 
 }  // namespace glocal::planning

@@ -27,8 +27,18 @@ test::FakeMap ObservedHall() {
   return map;
 }
 
+// Blocked paths replan only where the window shows no detour (PathFollower): the tests of
+// replanning switch detours off.
+ExplorerConfig NoDetours() {
+  ExplorerConfig config;
+  config.follower.detour_reach_m = 0.0;
+  return config;
+}
+
 struct Flight {
-  Explorer explorer{ExplorerConfig{}, 1};
+  explicit Flight(const ExplorerConfig& config = {}) : explorer(config, 1) {}
+
+  Explorer explorer;
   SimTime now = SimTime::Zero();
   Pose4Dof pose;
   std::map<uint32_t, Pose4Dof> poses;
@@ -157,7 +167,7 @@ TEST(Explorer, BacktracksToWhereItIsTheDistanceAway) {
 TEST(Explorer, NoPathWithAvoidedWaypointsDropsThemAndDoesNotEndTheMission) {
   test::FakeMap map = ObservedHall();
   map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
-  Flight run;
+  Flight run(NoDetours());
   uint64_t id = run.UntilRequest(map);
   ASSERT_NE(id, 0u);
   run.Step(
@@ -188,7 +198,7 @@ TEST(Explorer, NoPathWithAvoidedWaypointsDropsThemAndDoesNotEndTheMission) {
 TEST(Explorer, AFrontierWhosePathsAreGivenUpIsExcludedFromLaterRequests) {
   test::FakeMap map = ObservedHall();
   map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
-  Flight run;
+  Flight run(NoDetours());
   run.poses[5] = Pose4Dof(Vector3d(1.0, 0.0, 0.0), 0.0);
   const ExplorerConfig config;
   // Anchored to submap 5: the blocked vertex at (4.2, 0, 0) and the goal at (4.2, 1, 0) in O.
@@ -305,7 +315,7 @@ TEST(Explorer, TheCollisionGuardStopsInFrontOfANewObstacle) {
 TEST(Explorer, RequestsAvoidBlockedWaypointsUntilAPathIsFlown) {
   test::FakeMap map = ObservedHall();
   map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
-  Flight run;
+  Flight run(NoDetours());
   const uint64_t id = run.UntilRequest(map);
   ASSERT_NE(id, 0u);
   const Vector3d in_wall(4.2, 0.0, 0.0);
@@ -327,6 +337,35 @@ TEST(Explorer, RequestsAvoidBlockedWaypointsUntilAPathIsFlown) {
   for (int i = 0; i < 100 && !later.request_id; ++i) later = run.Step(map);
   ASSERT_TRUE(later.request_id.has_value());
   EXPECT_TRUE(later.avoid_O.empty());
+}
+
+// With detours (the default), the same path runs round the wall's end through the window,
+// without a replan, and ends beyond it.
+TEST(Explorer, FliesADetourWhereTheWindowShowsAWayRoundABlockedPath) {
+  test::FakeMap map = ObservedHall();
+  map.AddObstacle({4.0, -10.0, -2.0}, {4.5, 10.0, 2.0});
+  Flight run;
+  const uint64_t id = run.UntilRequest(map);
+  ASSERT_NE(id, 0u);
+  // Through the wall to (8, 0, 0), then the frontier point beyond.
+  run.Step(map, {Answer(id, PathAnswer::Status::kFound,
+                        {{std::nullopt, Vector3d(4.2, 0.0, 0.0)},
+                         {std::nullopt, Vector3d(8.0, 0.0, 0.0)},
+                         {std::nullopt, Vector3d(9.0, 0.0, 0.0)}})});
+  ASSERT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+  for (int i = 0; i < 100 && run.explorer.state() == ExplorerState::kGlobal; ++i) {
+    const Vector3d from = run.pose.position();
+    const ExplorerOutput out = run.Step(map);
+    EXPECT_FALSE(out.request_id.has_value()) << out.reason;
+    // The test's vehicle jumps to the target: every jump must be one the window allows.
+    EXPECT_TRUE(map.SegmentTraversable(from, run.pose.position(), 0.6))
+        << from.transpose() << " -> " << run.pose.position().transpose();
+  }
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kLocal);
+  EXPECT_EQ(run.explorer.stats().replans, 0u);
+  EXPECT_GE(run.explorer.stats().detours, 1u);
+  EXPECT_NEAR((run.pose.position() - Vector3d(8.0, 0.0, 0.0)).norm(), 0.0,
+              ExplorerConfig{}.follower.arrival_radius_m);
 }
 
 // Climbs from kClimbStart: the hall observed only up to 0.3 m above it, so the way up is unseen.

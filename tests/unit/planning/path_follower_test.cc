@@ -66,13 +66,20 @@ TEST(PathFollower, AnchoredWaypointsFollowTheirSubmap) {
   EXPECT_EQ(d.reason, "waypoint submap 7 has no pose");
 }
 
+PathFollowerConfig NoDetours() {
+  PathFollowerConfig config;
+  config.detour_reach_m = 0.0;
+  return config;
+}
+
 TEST(PathFollower, BlockedWhenTheWindowSeesAnObstacleAndFlyingIntoUnknownSpace) {
   test::FakeMap map = Hall();
-  // Straight through the wall: blocked.
-  PathFollower through(PathFollowerConfig{}, {{std::nullopt, {5.0, 0.0, 0.0}}});
+  // Straight through the wall, without detours: blocked.
+  PathFollower through(NoDetours(), {{std::nullopt, {5.0, 0.0, 0.0}}});
   const FollowDecision d = through.Update({-5.0, 0.0, 0.0}, {}, map);
   EXPECT_EQ(d.state, FollowState::kBlocked);
   EXPECT_FALSE(d.reason.empty());
+  EXPECT_FALSE(d.detoured);
   // Out of the hall into space the window does not hold: flown (optimistic), not shortened.
   PathFollower out(PathFollowerConfig{},
                    {{std::nullopt, {-5.0, -15.0, 0.0}}, {std::nullopt, {-5.0, -25.0, 0.0}}});
@@ -80,6 +87,52 @@ TEST(PathFollower, BlockedWhenTheWindowSeesAnObstacleAndFlyingIntoUnknownSpace) 
   ASSERT_EQ(o.state, FollowState::kFlying);
   EXPECT_EQ(o.target_O, Vector3d(-5.0, -15.0, 0.0));
   EXPECT_EQ(out.skipped(), 0u);
+}
+
+// A drifted submap put the path's waypoints into the wall; the window knows the way round its
+// end (y > 6): the follower flies that instead, then what is left of the path.
+TEST(PathFollower, DetoursThroughTheWindowWhereEveryWaypointIsBlocked) {
+  const test::FakeMap map = Hall();
+  const std::vector<PathWaypoint> path{{std::nullopt, {0.0, 0.0, 0.0}},  // in the wall
+                                       {std::nullopt, {0.5, 3.0, 0.0}},  // in the wall
+                                       {std::nullopt, {5.0, 0.0, 0.0}}};
+  const Vector3d robot(-5.0, 0.0, 0.0);
+  PathFollower follower(PathFollowerConfig{}, path);
+  FollowDecision d = follower.Update(robot, {}, map);
+  ASSERT_EQ(d.state, FollowState::kFlying) << d.reason;
+  EXPECT_TRUE(d.detoured);
+  EXPECT_GT(d.detour_expansions, 0u);
+  EXPECT_EQ(follower.detours(), 1);
+  EXPECT_TRUE(map.SegmentTraversable(robot, d.target_O, PathFollowerConfig{}.squeeze_radius_m));
+  // Flown to its end, the detour leads round the wall to the last waypoint.
+  Vector3d at = robot;
+  for (int i = 0; i < 20 && d.state == FollowState::kFlying; ++i) {
+    ASSERT_TRUE(map.SegmentTraversable(at, d.target_O, PathFollowerConfig{}.squeeze_radius_m))
+        << at.transpose() << " -> " << d.target_O.transpose();
+    at = d.target_O;
+    d = follower.Update(at, {}, map);
+  }
+  EXPECT_EQ(d.state, FollowState::kArrived);
+  EXPECT_LE((at - Vector3d(5.0, 0.0, 0.0)).norm(), PathFollowerConfig{}.arrival_radius_m);
+  EXPECT_EQ(follower.detours(), 1);
+
+  // A waypoint in the wall that the path ends with is passed once a detour is in its reach.
+  PathFollower into(PathFollowerConfig{}, {{std::nullopt, {0.5, 3.0, 0.0}}});
+  d = into.Update(robot, {}, map);
+  at = robot;
+  for (int i = 0; i < 20 && d.state == FollowState::kFlying; ++i) {
+    at = d.target_O;
+    d = into.Update(at, {}, map);
+  }
+  EXPECT_EQ(d.state, FollowState::kArrived) << d.reason;
+  EXPECT_LE((at - Vector3d(0.5, 3.0, 0.0)).norm(), PathFollowerConfig{}.detour_reach_m);
+  EXPECT_EQ(into.detours(), 2);
+
+  // At most max_detours a path: none allowed, blocked.
+  PathFollowerConfig none;
+  none.max_detours = 0;
+  PathFollower strict(none, path);
+  EXPECT_EQ(strict.Update(robot, {}, map).state, FollowState::kBlocked);
 }
 
 TEST(PathFollower, PassesOverABlockedWaypointForTheNextOneInReach) {
@@ -113,7 +166,7 @@ TEST(PathFollower, RepairsWaypointsADriftedSubmapPutBesideAWall) {
   // radius: a drifted submap's skeleton.
   const std::vector<PathWaypoint> path{{std::nullopt, {-2.0, 0.7, 0.0}},
                                        {std::nullopt, {4.0, 0.7, 0.0}}};
-  PathFollowerConfig unrepaired;
+  PathFollowerConfig unrepaired = NoDetours();
   unrepaired.repair_distance_m = 0.0;
   PathFollower blocked(unrepaired, path);
   const FollowDecision b = blocked.Update({-6.0, 0.0, 0.0}, {}, map);
@@ -154,7 +207,7 @@ TEST(PathFollower, SqueezesThroughANarrowPlaceOnlyWhereNothingIsInReachAtTheRadi
   EXPECT_EQ(d.target_O, Vector3d(6.0, 0.0, 0.0));
   EXPECT_TRUE(d.squeezed);
   // Without a smaller radius the path is blocked.
-  PathFollowerConfig no_squeeze;
+  PathFollowerConfig no_squeeze = NoDetours();
   no_squeeze.squeeze_radius_m = no_squeeze.robot_radius_m;
   PathFollower strict(no_squeeze, path);
   EXPECT_EQ(strict.Update({-1.0, 0.0, 0.0}, {}, map).state, FollowState::kBlocked);
@@ -171,6 +224,14 @@ TEST(PathFollower, ConfigValidationNamesTheField) {
   const ConfigErrors wide_errors = ValidateConfig(wide, "path_follower");
   ASSERT_EQ(wide_errors.errors().size(), 1u);
   EXPECT_EQ(wide_errors.errors()[0].path, "path_follower.squeeze_radius_m");
+  // Detours clear the squeeze radius: it must not be 0 with them.
+  PathFollowerConfig zero;
+  zero.squeeze_radius_m = 0.0;
+  const ConfigErrors zero_errors = ValidateConfig(zero, "path_follower");
+  ASSERT_EQ(zero_errors.errors().size(), 1u);
+  EXPECT_EQ(zero_errors.errors()[0].path, "path_follower.squeeze_radius_m");
+  zero.detour_reach_m = 0.0;
+  EXPECT_TRUE(ValidateConfig(zero, "path_follower").ok());
 }
 
 }  // namespace

@@ -250,6 +250,8 @@ class ExploreNode final : public transport::Node {
             {"handovers", s.handovers},
             {"waypoint_repairs", s.waypoint_repairs},
             {"squeezed_steps", s.squeezed_steps},
+            {"detours", s.detours},
+            {"detour_expansions", s.detour_expansions},
             {"view_turns", s.view_turns},
             {"blind_paths", s.blind_paths},
             {"avoided", s.avoided},

@@ -222,6 +222,8 @@ struct ExplorerStats {
   uint64_t handovers = 0;           // local targets taken before the previous one was reached
   uint64_t waypoint_repairs = 0;    // path waypoints moved away from an obstacle (per update)
   uint64_t squeezed_steps = 0;      // path steps flown at the follower's squeeze radius
+  uint64_t detours = 0;             // blocked path parts replaced by a way through the window
+  uint64_t detour_expansions = 0;   // voxels the detour searches expanded
   uint64_t view_turns = 0;          // path steps spent turning on the spot to see the way
   uint64_t blind_paths = 0;         // paths given up: steeper than the lidar sees, not observed
   uint64_t avoided = 0;             // blocked waypoints added to the requests' avoid list

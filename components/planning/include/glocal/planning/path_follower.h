@@ -15,7 +15,8 @@
 // next waypoint that nothing the window knows blocks (SegmentTraversableOptimistic: the window
 // no longer holds most of the way back, and fills in ahead of the robot), passing over blocked
 // ones; failing that, the same at the smaller squeeze radius (a narrow place). If every
-// remaining waypoint is blocked, so is the path, and the caller replans.
+// remaining waypoint is blocked, the window is searched for a way to them (FindDetour); failing
+// that, the path is blocked and the caller replans.
 
 #include <cstdint>
 #include <map>
@@ -45,6 +46,13 @@ struct PathFollowerConfig {
   // A waypoint the window sees closer to an obstacle than robot_radius_m plus a voxel is moved up
   // to this far to where the window's clearance is largest (0: never).
   double repair_distance_m = 0.6;
+  // Where every remaining waypoint is blocked, the window is searched for a way (FindDetour, at
+  // the squeeze radius) to within detour_reach_m of one of them, and the path flies it instead
+  // of the blocked part; at most max_detours a path, each at most detour_max_expansions voxels.
+  // 0 m: never (the caller replans).
+  double detour_reach_m = 1.5;
+  int32_t detour_max_expansions = 20000;
+  int32_t max_detours = 4;
 
   template <class V>
   void VisitFields(V& v) {
@@ -54,6 +62,11 @@ struct PathFollowerConfig {
     v("arrival_radius_m", arrival_radius_m, "a waypoint this close is reached");
     v("repair_distance_m", repair_distance_m,
       "a waypoint too close to an obstacle in the window is moved up to this far (0: never)");
+    v("detour_reach_m", detour_reach_m,
+      "where every waypoint is blocked, the window is searched for a way to within this of one "
+      "(0: never)");
+    v("detour_max_expansions", detour_max_expansions, "voxels a detour search expands at most");
+    v("max_detours", max_detours, "detours a path takes at most");
   }
   void Validate(ConfigErrors& e) const;
 };
@@ -61,6 +74,7 @@ struct PathFollowerConfig {
 struct PathWaypoint {
   std::optional<uint32_t> submap_id;  // set: p is in that submap's frame M; else in O
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  bool detour = false;  // a detour's point (in O, found free in the window): never repaired
 };
 
 enum class FollowState {
@@ -78,9 +92,11 @@ struct FollowDecision {
   Eigen::Vector3d waypoint_O = Eigen::Vector3d::Zero();
   // Flying: the waypoints after the target, as target_O is (resolved, repaired): the way on.
   std::vector<Eigen::Vector3d> beyond_O = {};
-  std::string reason;     // why, when blocked or lost
-  size_t repaired = 0;    // waypoints moved away from an obstacle in this update
-  bool squeezed = false;  // the target is in reach only at the squeeze radius
+  std::string reason;              // why, when blocked or lost
+  size_t repaired = 0;             // waypoints moved away from an obstacle in this update
+  bool squeezed = false;           // the target is in reach only at the squeeze radius
+  bool detoured = false;           // a detour replaced the blocked part of the path in this update
+  uint64_t detour_expansions = 0;  // voxels the detour searches of this update expanded
 };
 
 class PathFollower {
@@ -94,11 +110,20 @@ class PathFollower {
   size_t remaining() const { return waypoints_.size(); }
   // Waypoints skipped by shortening so far.
   size_t skipped() const { return skipped_; }
+  // Detours taken so far.
+  int32_t detours() const { return detours_; }
 
  private:
+  FollowDecision Blocked(const Eigen::Vector3d& robot_O,
+                         const std::vector<Eigen::Vector3d>& points_O,
+                         const std::vector<Eigen::Vector3d>& resolved_O, size_t first,
+                         size_t repaired, const std::map<uint32_t, Pose4Dof>& submap_poses,
+                         const MapQuery& map);
+
   PathFollowerConfig config_;
   std::vector<PathWaypoint> waypoints_;  // the ones not reached yet, in order
   size_t skipped_ = 0;
+  int32_t detours_ = 0;
 };
 
 }  // namespace glocal::planning
