@@ -177,8 +177,7 @@ FollowDecision PathFollower::Blocked(const Eigen::Vector3d& robot_O,
       waypoints.insert(waypoints.end(), waypoints_.begin() + static_cast<std::ptrdiff_t>(keep_from),
                        waypoints_.end());
       waypoints_ = std::move(waypoints);
-      FollowDecision d = Update(robot_O, submap_poses, map);
-      d.repaired += repaired;
+      FollowDecision d = Update(robot_O, submap_poses, map);  // repairs (and counts) anew
       d.detoured = true;
       d.detour_expansions += expansions;
       return d;
