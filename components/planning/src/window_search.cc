@@ -21,8 +21,7 @@ constexpr int32_t kLatticeStep = 2;
 
 struct Node {
   double g = std::numeric_limits<double>::infinity();
-  voxel::VoxelIndex parent = voxel::VoxelIndex::Zero();
-  bool has_parent = false;
+  voxel::VoxelIndex parent = voxel::VoxelIndex::Zero();  // every node's but the start's
   bool closed = false;
 };
 
@@ -108,16 +107,18 @@ DetourSearch FindDetour(const MapQuery& map, const Eigen::Vector3d& start_O,
         for (int dx = -1; dx <= 1; ++dx) {
           if (dx == 0 && dy == 0 && dz == 0) continue;
           const voxel::VoxelIndex n = e.v + voxel::VoxelIndex(dx, dy, dz);
+          if (const auto seen = nodes.find(n); seen != nodes.end() && seen->second.closed) {
+            continue;  // settled: no lookups
+          }
           const std::optional<double> d = clearance(n);
           if (!d) continue;
           const Eigen::Vector3d q = position(n);
           const double penalty = 1.0 + std::max(0.0, params.comfort_m - *d) / params.comfort_m;
           const double g = e.g + (q - c).norm() * penalty;
           Node& next = nodes[n];
-          if (next.closed || g >= next.g) continue;
+          if (g >= next.g) continue;
           next.g = g;
           next.parent = e.v;
-          next.has_parent = true;
           open.push({g + heuristic(q), seq++, n, std::nullopt, g});
         }
       }
@@ -127,11 +128,8 @@ DetourSearch FindDetour(const MapQuery& map, const Eigen::Vector3d& start_O,
 
   // The voxel path, start to end, then shortened.
   std::vector<Eigen::Vector3d> path;
-  for (voxel::VoxelIndex v = found->first;;) {
-    const Node& node = nodes.at(v);
-    if (!node.has_parent) break;
+  for (voxel::VoxelIndex v = found->first; v != start; v = nodes.at(v).parent) {
     path.push_back(position(v));
-    v = node.parent;
   }
   std::reverse(path.begin(), path.end());
   Detour detour;
