@@ -76,6 +76,7 @@ void ExplorerConfig::Validate(ConfigErrors& e) const {
   e.Check(max_avoided >= 0, "max_avoided", max_avoided, "must be >= 0");
   e.Check(max_goal_failures >= 0, "max_goal_failures", max_goal_failures, "must be >= 0");
   non_negative("exclude_radius_m", exclude_radius_m);
+  non_negative("defer_m3_per_m", defer_m3_per_m);
   non_negative("guard_radius_m", guard_radius_m);
   e.Check(std::isfinite(view_margin_deg) && view_margin_deg >= 0.0 &&
               view_margin_deg < lidar.vertical_fov_deg / 2.0,
@@ -270,8 +271,12 @@ ExplorerOutput Explorer::Request(const ExplorerInput& input, const std::string& 
       if (const std::optional<Eigen::Vector3d> p = Resolve(f.goal, PosesOf(input)))
         out.exclude_O.push_back(*p);
     }
-    out.exclude_radius_m = config_.exclude_radius_m;
   }
+  for (const PathWaypoint& g : deferred_goals_) {
+    if (const std::optional<Eigen::Vector3d> p = Resolve(g, PosesOf(input)))
+      out.exclude_O.push_back(*p);
+  }
+  if (!out.exclude_O.empty()) out.exclude_radius_m = config_.exclude_radius_m;
   return out;
 }
 
@@ -383,14 +388,28 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
   for (const PathAnswer& a : input.answers) {
     if (a.request_id != awaited_id_) continue;
     switch (a.status) {
-      case PathAnswer::Status::kFound:
+      case PathAnswer::Status::kFound: {
         ++stats_.paths_found;
         unreachable_in_a_row_ = 0;
         no_start_in_a_row_ = 0;
+        std::vector<PathWaypoint> flown = FlownPart(a.waypoints);
+        std::ostringstream found;
+        found << std::fixed << std::setprecision(1) << "global: path found";
+        if (const std::optional<PathWorth> worth = Worth(flown, input, map)) {
+          found << " (" << worth->length_m << " m, its end sees " << worth->volume_m3 << " m^3)";
+          if (config_.defer_small_frontiers && !deferring_ended_ && !a.waypoints.empty() &&
+              worth->volume_m3 <= std::max(config_.local.termination_gain_m3,
+                                           config_.defer_m3_per_m * worth->length_m)) {
+            ++stats_.frontiers_deferred;
+            deferred_goals_.push_back(a.waypoints.back());
+            return Request(input, found.str() + ": deferred, it sees too little for the way");
+          }
+        }
         goal_ = a.waypoints.empty() ? std::nullopt : std::optional(a.waypoints.back());
-        follower_.emplace(config_.follower, FlownPart(a.waypoints));
+        follower_.emplace(config_.follower, std::move(flown));
         state_ = ExplorerState::kGlobal;
-        return Hold(input.T_O_B, "global: path found");
+        return Hold(input.T_O_B, found.str());
+      }
       case PathAnswer::Status::kNoFrontierLeft:
         state_ = ExplorerState::kFinished;
         complete_ = true;
@@ -400,6 +419,14 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
       case PathAnswer::Status::kRejected: {
         ++stats_.paths_unreachable;
         const bool no_start = a.status == PathAnswer::Status::kNoStart;
+        if (a.status == PathAnswer::Status::kUnreachable && !deferred_goals_.empty()) {
+          // No other frontier is reachable: the deferred ones are next, and every one after.
+          deferred_goals_.clear();
+          deferring_ended_ = true;
+          ++stats_.deferrals_ended;
+          return Request(input,
+                         "no frontier but the deferred ones is reachable (" + a.reason + ")");
+        }
         if (awaited_avoids_) {
           // The avoided waypoints may be what cut the way (tunnels, seed 9, moderate drift: the
           // only way on ran past them, and the mission ended "explored" at 90.8 % coverage).
@@ -434,6 +461,22 @@ ExplorerOutput Explorer::Await(const ExplorerInput& input, const MapQuery& map) 
   }
   target_.reset();
   return Hold(input.T_O_B, "awaiting a path");
+}
+
+std::optional<Explorer::PathWorth> Explorer::Worth(const std::vector<PathWaypoint>& flown,
+                                                   const ExplorerInput& input,
+                                                   const MapQuery& map) const {
+  PathWorth worth;
+  Eigen::Vector3d from = input.T_O_B.position();
+  for (const PathWaypoint& w : flown) {
+    const std::optional<Eigen::Vector3d> p = Resolve(w, PosesOf(input));
+    if (!p) return std::nullopt;
+    worth.length_m += (*p - from).norm();
+    from = *p;
+  }
+  worth.volume_m3 =
+      gain_.Evaluate(map, from, input.T_O_B.yaw()).voxels * std::pow(map.grid().voxel_size(), 3);
+  return worth;
 }
 
 void Explorer::GiveUp(const ExplorerInput& input) {

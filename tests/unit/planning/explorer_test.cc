@@ -27,16 +27,24 @@ test::FakeMap ObservedHall() {
   return map;
 }
 
+// In the observed hall no path's end sees anything, so defer_small_frontiers would defer every
+// path: the tests of path flight switch it off.
+ExplorerConfig FlyEveryPath() {
+  ExplorerConfig config;
+  config.defer_small_frontiers = false;
+  return config;
+}
+
 // Blocked paths replan only where the window shows no detour (PathFollower): the tests of
 // replanning switch detours off.
 ExplorerConfig NoDetours() {
-  ExplorerConfig config;
+  ExplorerConfig config = FlyEveryPath();
   config.follower.detour_reach_m = 0.0;
   return config;
 }
 
 struct Flight {
-  explicit Flight(const ExplorerConfig& config = {}) : explorer(config, 1) {}
+  explicit Flight(const ExplorerConfig& config = FlyEveryPath()) : explorer(config, 1) {}
 
   Explorer explorer;
   SimTime now = SimTime::Zero();
@@ -243,6 +251,81 @@ TEST(Explorer, AFrontierWhosePathsAreGivenUpIsExcludedFromLaterRequests) {
   ASSERT_TRUE(ValidateConfig(never).ok());
   never.exclude_radius_m = -1.0;
   EXPECT_FALSE(ValidateConfig(never).ok());
+}
+
+// A path whose end sees little unknown volume for the way there is not flown: its frontier is
+// excluded and the next closest is asked for; one whose end sees unknown space is flown. When no
+// other frontier is reachable the deferred ones are asked for again and flown.
+TEST(Explorer, DefersAFrontierWhosePathEndSeesNothingUntilNoOtherIsReachable) {
+  // The hall, unobserved beyond x = 25 m: out of the lidar's reach from where local planning
+  // samples around the origin, in reach from x = 20 m.
+  test::FakeMap map;
+  map.AddObserved({-40.0, -40.0, -20.0}, {25.0, 40.0, 20.0});
+  map.AddObstacle({-40.0, -40.0, -20.0}, {40.0, 40.0, -2.0});
+  map.AddObstacle({-40.0, -40.0, 2.0}, {40.0, 40.0, 20.0});
+  const ExplorerConfig config;
+  ASSERT_TRUE(config.defer_small_frontiers);
+  Flight run(config);
+  ExplorerOutput out;
+  for (int k = 0; k < 100 && !out.request_id; ++k) out = run.Step(map);
+  ASSERT_TRUE(out.request_id.has_value());
+  EXPECT_TRUE(out.exclude_O.empty());
+  // Flown, the path would end at (3, 0, 0), inside the observed hall: deferred.
+  const std::vector<PathWaypoint> small = {{std::nullopt, Vector3d(2.0, 0.0, 0.0)},
+                                           {std::nullopt, Vector3d(3.0, 0.0, 0.0)},
+                                           {std::nullopt, Vector3d(3.0, 1.0, 0.0)}};
+  out = run.Step(map, {Answer(*out.request_id, PathAnswer::Status::kFound, small)});
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kAwaitingPath);
+  EXPECT_TRUE(out.hold);
+  ASSERT_TRUE(out.request_id.has_value()) << out.reason;
+  ASSERT_EQ(out.exclude_O.size(), 1u);
+  EXPECT_NEAR((out.exclude_O[0] - Vector3d(3.0, 1.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(out.exclude_radius_m, config.exclude_radius_m);
+  EXPECT_EQ(run.explorer.stats().frontiers_deferred, 1u);
+  // The next one's path ends at (20, 0, 0), in sight of the unobserved space: flown.
+  const std::vector<PathWaypoint> large = {{std::nullopt, Vector3d(20.0, 0.0, 0.0)},
+                                           {std::nullopt, Vector3d(25.5, 0.0, 0.0)}};
+  const uint64_t second = *out.request_id;
+  run.Step(map, {Answer(second, PathAnswer::Status::kFound, large)});
+  EXPECT_EQ(run.explorer.state(), ExplorerState::kGlobal);
+  EXPECT_EQ(run.explorer.stats().frontiers_deferred, 1u);
+
+  // Seen against the way there: the same path is deferred where each metre must buy more.
+  ExplorerConfig demanding = config;
+  demanding.defer_m3_per_m = 1e6;
+  Flight far(demanding);
+  out = {};
+  for (int k = 0; k < 100 && !out.request_id; ++k) out = far.Step(map);
+  ASSERT_TRUE(out.request_id.has_value());
+  out = far.Step(map, {Answer(*out.request_id, PathAnswer::Status::kFound, large)});
+  EXPECT_EQ(far.explorer.state(), ExplorerState::kAwaitingPath);
+  EXPECT_TRUE(out.request_id.has_value());
+  EXPECT_EQ(far.explorer.stats().frontiers_deferred, 1u);
+
+  // Again from the start: no frontier but the deferred one is reachable.
+  Flight again(config);
+  out = {};
+  for (int k = 0; k < 100 && !out.request_id; ++k) out = again.Step(map);
+  ASSERT_TRUE(out.request_id.has_value());
+  out = again.Step(map, {Answer(*out.request_id, PathAnswer::Status::kFound, small)});
+  ASSERT_TRUE(out.request_id.has_value());
+  ASSERT_EQ(out.exclude_O.size(), 1u);
+  out = again.Step(map, {Answer(*out.request_id, PathAnswer::Status::kUnreachable)});
+  ASSERT_TRUE(out.request_id.has_value()) << out.reason;
+  EXPECT_EQ(again.explorer.state(), ExplorerState::kAwaitingPath);
+  EXPECT_TRUE(out.exclude_O.empty());
+  EXPECT_EQ(again.explorer.stats().deferrals_ended, 1u);
+  EXPECT_EQ(again.explorer.stats().paths_unreachable, 1u);
+  // That answer does not count towards the end, and the small frontier is flown now.
+  again.Step(map, {Answer(*out.request_id, PathAnswer::Status::kFound, small)});
+  EXPECT_EQ(again.explorer.state(), ExplorerState::kGlobal);
+  for (int i = 0; i < 100 && again.explorer.state() == ExplorerState::kGlobal; ++i) {
+    again.Step(map);
+  }
+  EXPECT_EQ(again.explorer.state(), ExplorerState::kLocal);
+  EXPECT_NEAR((again.pose.position() - Vector3d(3.0, 0.0, 0.0)).norm(), 0.0,
+              config.follower.arrival_radius_m);
+  EXPECT_EQ(again.explorer.stats().frontiers_deferred, 1u);
 }
 
 TEST(Explorer, AnUnansweredRequestIsSentAgain) {

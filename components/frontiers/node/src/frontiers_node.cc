@@ -191,11 +191,21 @@ class FrontiersNode final : public transport::Node {
       for (const auto& a : r->avoid_O()) request.avoid_O.push_back(FromWire(a));
       for (const auto& x : r->exclude_O()) request.exclude_O.push_back(FromWire(x));
       const PathAnswer answer = service_.Answer(request);
+      const FrontierSet* set = service_.set();
+      if (answer.status == PathStatus::kFound && request.to_closest_frontier && set &&
+          answer.frontier_id < set->clusters.size()) {
+        const FrontierCluster& c = set->clusters[answer.frontier_id];
+        spdlog::info(
+            "frontiers: path request {} from ({:.2f}, {:.2f}, {:.2f}): {:.1f} m to a frontier of "
+            "{} voxels at ({:.2f}, {:.2f}, {:.2f}), {} clusters in all",
+            r->request_id(), request.start_O.x(), request.start_O.y(), request.start_O.z(),
+            answer.path.length_m, c.points_O.size(), c.centroid_O.x(), c.centroid_O.y(),
+            c.centroid_O.z(), set->clusters.size());
+      }
       if (answer.status != PathStatus::kFound) {
         spdlog::info("frontiers: path request {} from ({:.2f}, {:.2f}, {:.2f}): {}",
                      r->request_id(), request.start_O.x(), request.start_O.y(), request.start_O.z(),
                      answer.reason);
-        const FrontierSet* set = service_.set();
         for (const FrontierCluster& c : set ? set->clusters : std::vector<FrontierCluster>{}) {
           spdlog::info("frontiers:   a frontier of {} voxels at ({:.2f}, {:.2f}, {:.2f})",
                        c.points_O.size(), c.centroid_O.x(), c.centroid_O.y(), c.centroid_O.z());

@@ -258,6 +258,8 @@ class ExploreNode final : public transport::Node {
             {"avoid_resets", s.avoid_resets},
             {"goals_given_up", s.goals_given_up},
             {"frontiers_excluded", s.frontiers_excluded},
+            {"frontiers_deferred", s.frontiers_deferred},
+            {"deferrals_ended", s.deferrals_ended},
             {"gain_evaluations", s.gain_evaluations},
             {"samples_drawn", l.samples_drawn},
             {"samples_accepted", l.samples_accepted},

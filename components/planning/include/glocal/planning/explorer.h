@@ -12,7 +12,9 @@
 //             a slower answer is awaited on the move, back along the own trajectory (re-asks
 //             after path_response_timeout_s; in lockstep the service answers within a step).
 //   global    flies the answer's anchored waypoints (PathFollower); on arrival, or after
-//             max_replans blocked replans, local planning resumes at the robot.
+//             max_replans blocked replans, local planning resumes at the robot. An answer whose
+//             path end sees little for the way there is deferred (defer_small_frontiers): the
+//             next request excludes its frontier, until no other is reachable.
 //   backtrack no frontier is reachable, or no skeleton near the robot to start a path from:
 //             flies back along its own trajectory (towards older, finished submaps) to the
 //             first point backtrack_distance_m away in a straight line, then plans locally
@@ -112,6 +114,18 @@ struct ExplorerConfig {
   // 1000 s until the 1800 s limit at 96.9 % coverage).
   int32_t max_goal_failures = 3;
   double exclude_radius_m = 1.5;
+  // A found path is not flown when its end (the skeleton vertex that sees the frontier) sees
+  // little unknown volume in the window and the local area for the way there (LidarGain at most
+  // local.termination_gain_m3, or at most defer_m3_per_m per metre of the path): its frontier is
+  // deferred, excluded from the requests like a given-up one, and the next closest is asked for.
+  // When no other frontier is reachable the deferred ones are asked for again, and from then on
+  // every frontier is flown to. The robot leaves such frontiers behind because they are small
+  // (maze, moderate drift, seed 1: 23.8 m flown at 101 s to a frontier of 160 voxels whose visit
+  // added 0.1 % coverage, where local planning adds about 0.3 % per metre); visiting them last
+  // takes them out of the way to t90. A path end outside the window and the local area sees
+  // only unknown space: far frontiers are never deferred.
+  bool defer_small_frontiers = true;
+  double defer_m3_per_m = 0.25;
   // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
   // 0.8 m): at most the follower's squeeze radius, the smallest any flight is planned with.
   double guard_radius_m = 0.6;
@@ -166,6 +180,11 @@ struct ExplorerConfig {
       "global paths to a frontier given up before requests exclude it (0: never)");
     v("exclude_radius_m", exclude_radius_m,
       "an excluded frontier is every one with a voxel this close to a given-up goal");
+    v("defer_small_frontiers", defer_small_frontiers,
+      "a frontier whose path end sees little unknown volume for the way is visited when no "
+      "other is reachable");
+    v("defer_m3_per_m", defer_m3_per_m,
+      "... little: at most termination_gain_m3 or this much per metre of the path");
     v("guard_radius_m", guard_radius_m, "radius of the collision guard's line check");
     v("view_margin_deg", view_margin_deg,
       "path following keeps the line of flight this far inside the lidar's vertical band");
@@ -230,6 +249,8 @@ struct ExplorerStats {
   uint64_t avoid_resets = 0;        // avoid lists dropped: the request found no path with them
   uint64_t goals_given_up = 0;      // global paths given up (blocked or blind after replans)
   uint64_t frontiers_excluded = 0;  // goals given up max_goal_failures times
+  uint64_t frontiers_deferred = 0;  // paths not flown: their end sees little for the way
+  uint64_t deferrals_ended = 0;     // deferred frontiers asked for again (none other reachable)
   uint64_t gain_evaluations = 0;
 };
 
@@ -263,6 +284,14 @@ class Explorer {
   void Avoid(const Eigen::Vector3d& p_O);
   // Counts a failure against the goal of the path given up (goal_).
   void GiveUp(const ExplorerInput& input);
+  // What a found path's end sees (unknown volume, m^3) and the path's length from the robot;
+  // none if a waypoint's submap has no pose.
+  struct PathWorth {
+    double volume_m3 = 0.0;
+    double length_m = 0.0;
+  };
+  std::optional<PathWorth> Worth(const std::vector<PathWaypoint>& flown, const ExplorerInput& input,
+                                 const MapQuery& map) const;
   void ResetLocal(const Pose4Dof& T_O_B);
   ExplorerOutput Request(const ExplorerInput& input, const std::string& why);
   ExplorerOutput FlyTo(const Pose4Dof& target, const SimTime& now, const Pose4Dof& T_O_B,
@@ -317,6 +346,9 @@ class Explorer {
     int32_t failures = 0;
   };
   std::vector<FailedGoal> failed_goals_;  // in the order of their first failure
+  // Frontier points of paths not flown (defer_small_frontiers), until deferring ends.
+  std::vector<PathWaypoint> deferred_goals_;
+  bool deferring_ended_ = false;
   ExplorerStats stats_;
 };
 
