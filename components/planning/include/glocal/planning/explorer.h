@@ -119,11 +119,12 @@ struct ExplorerConfig {
   // local.termination_gain_m3, or at most defer_m3_per_m per metre of the path): its frontier is
   // deferred, excluded from the requests like a given-up one, and the next closest is asked for.
   // When no other frontier is reachable the deferred ones are asked for again, and from then on
-  // every frontier is flown to. The robot leaves such frontiers behind because they are small
-  // (maze, moderate drift, seed 1: 23.8 m flown at 101 s to a frontier of 160 voxels whose visit
-  // added 0.1 % coverage, where local planning adds about 0.3 % per metre); visiting them last
-  // takes them out of the way to t90. A path end outside the window and the local area sees
-  // only unknown space: far frontiers are never deferred.
+  // every frontier is flown to. Local planning leaves small frontiers behind, and flights to
+  // them add little before t90 (maze, moderate drift, seed 8: at 70.6 s a 3.4 m path whose end
+  // saw 0.0 m^3; deferring it took t90 from 530 s to 426 s). A path end outside the window and
+  // the local area sees only unknown space: far frontiers are never deferred, and neither is a
+  // near one behind a wall that the two no longer hold (seed 1: 23.8 m flown at 101 s to a
+  // frontier of 160 voxels; the end was predicted to see 21.4 m^3, the visit added 0.1 %).
   bool defer_small_frontiers = true;
   double defer_m3_per_m = 0.25;
   // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
