@@ -27,24 +27,16 @@ test::FakeMap ObservedHall() {
   return map;
 }
 
-// In the observed hall no path's end sees anything, so defer_small_frontiers would defer every
-// path: the tests of path flight switch it off.
-ExplorerConfig FlyEveryPath() {
-  ExplorerConfig config;
-  config.defer_small_frontiers = false;
-  return config;
-}
-
 // Blocked paths replan only where the window shows no detour (PathFollower): the tests of
 // replanning switch detours off.
 ExplorerConfig NoDetours() {
-  ExplorerConfig config = FlyEveryPath();
+  ExplorerConfig config;
   config.follower.detour_reach_m = 0.0;
   return config;
 }
 
 struct Flight {
-  explicit Flight(const ExplorerConfig& config = FlyEveryPath()) : explorer(config, 1) {}
+  explicit Flight(const ExplorerConfig& config = {}) : explorer(config, 1) {}
 
   Explorer explorer;
   SimTime now = SimTime::Zero();
@@ -263,8 +255,8 @@ TEST(Explorer, DefersAFrontierWhosePathEndSeesNothingUntilNoOtherIsReachable) {
   map.AddObserved({-40.0, -40.0, -20.0}, {25.0, 40.0, 20.0});
   map.AddObstacle({-40.0, -40.0, -20.0}, {40.0, 40.0, -2.0});
   map.AddObstacle({-40.0, -40.0, 2.0}, {40.0, 40.0, 20.0});
-  const ExplorerConfig config;
-  ASSERT_TRUE(config.defer_small_frontiers);
+  ExplorerConfig config;
+  config.defer_small_frontiers = true;
   Flight run(config);
   ExplorerOutput out;
   for (int k = 0; k < 100 && !out.request_id; ++k) out = run.Step(map);

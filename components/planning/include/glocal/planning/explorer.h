@@ -13,7 +13,7 @@
 //             after path_response_timeout_s; in lockstep the service answers within a step).
 //   global    flies the answer's anchored waypoints (PathFollower); on arrival, or after
 //             max_replans blocked replans, local planning resumes at the robot. An answer whose
-//             path end sees little for the way there is deferred (defer_small_frontiers): the
+//             path end sees little for the way there may be deferred (defer_small_frontiers): the
 //             next request excludes its frontier, until no other is reachable.
 //   backtrack no frontier is reachable, or no skeleton near the robot to start a path from:
 //             flies back along its own trajectory (towards older, finished submaps) to the
@@ -125,7 +125,10 @@ struct ExplorerConfig {
   // the local area sees only unknown space: far frontiers are never deferred, and neither is a
   // near one behind a wall that the two no longer hold (seed 1: 23.8 m flown at 101 s to a
   // frontier of 160 voxels; the end was predicted to see 21.4 m^3, the visit added 0.1 %).
-  bool defer_small_frontiers = true;
+  // Off: one point's view does not tell what lies beyond. In the tunnels (moderate drift, seed
+  // 1) frontiers deferred at 190 s and 295 s led on into whole branches, and t50 went from
+  // 302 s to 603 s; in the maze, 10 seeds, t90 went from 399 +- 60 s to 381 +- 43 s.
+  bool defer_small_frontiers = false;
   double defer_m3_per_m = 0.25;
   // The collision guard checks the line to the target with this radius (maze 0.6 m, tunnels
   // 0.8 m): at most the follower's squeeze radius, the smallest any flight is planned with.
